@@ -1,0 +1,322 @@
+"""Steady-gait parameters at one walking speed: eq. 1, 2, 3, 6 and 8 with docs/model.md's readings.
+
+Everything here is scalar and closed form except t_HS0, the root of eq. 6 line 1 (brentq). The
+results are cached per (subject, speed, options): a planner at constant speed computes them once.
+"""
+
+from dataclasses import dataclass
+import functools
+import math
+
+import numpy as np
+from scipy.optimize import brentq
+
+from .subject import SubjectParameters, VALIDATED_SPEEDS
+
+GRAVITY = 9.80665
+A_Y_LAWS = ('paper', 'dimensional')
+
+
+class InfeasibleGait(ValueError):
+    """The model has no physical gait for this subject at this speed."""
+
+
+@dataclass(frozen=True)
+class GaitOptions:
+    """Choices the paper leaves open (docs/model.md)."""
+
+    #: 'paper': A_y = d_SW / (2 pi omega d_SL) as printed (= d_SW / (2 pi v), with 1 m/s implied);
+    #: 'dimensional': A_y = d_SW / (2 pi).
+    a_y_law: str = 'paper'
+    #: Feasible only where the downward CoM acceleration stays below (1 - margin) g.
+    acceleration_margin: float = 0.1
+
+    def __post_init__(self):
+        if self.a_y_law not in A_Y_LAWS:
+            raise ValueError(
+                f'a_y_law: {self.a_y_law!r} is not a known law; allowed: {", ".join(A_Y_LAWS)}')
+        margin = self.acceleration_margin
+        if isinstance(margin, bool) or not isinstance(margin, float) or not 0.0 <= margin < 1.0:
+            raise ValueError(
+                f'acceleration_margin: {margin!r} is out of range; allowed: a float in [0, 1)')
+
+
+@dataclass(frozen=True)
+class GaitParameters:
+    """One steady gait. Times in s from the step start (CoM over the support foot's CoR)."""
+
+    speed: float            # v_W (m/s)
+    step_length: float      # d_SL (m)
+    step_width: float       # d_SW (m)
+    heel_strike_angle: float  # theta_MaxHS (rad)
+    step_time: float        # t_Step = d_SL / v (s)
+    a_y: float              # mediolateral CoM amplitude (m)
+    t_hs0: float            # heel strike of the swinging foot (s)
+    toe_off_time: float     # toe-off of the trailing foot, t_Step - t_HS0 (s)
+    ankle_lead_time: float  # d_xA / v: the CoM is over the support ankle this long before t0 (s)
+    z_max: float            # highest CoM (m), eq. 8's z_MAX
+    z_hs: float             # CoM height at heel strike (m), eq. 6 line 2
+    a_z: float              # eq. 8 amplitude, half the drop (z_MAX - z_HS) / 2 (m)
+    toe_off_angle: float    # foot pitch at toe-off from the leg-length constraint (rad)
+    swing_speed_mid: float  # swinging foot's forward speed when it passes the support (m/s)
+    max_downward_acceleration: float  # of the CoM, over the step (m/s^2)
+
+    @property
+    def frequency(self) -> float:
+        """omega_Step = 1 / t_Step (Hz)."""
+        return 1.0 / self.step_time
+
+    @property
+    def cadence(self) -> float:
+        """Steps per minute."""
+        return 60.0 / self.step_time
+
+    @property
+    def double_support_fraction(self) -> float:
+        """Share of the gait cycle with both feet down: 1 - 2 t_HS0 / t_Step."""
+        return 1.0 - 2.0 * self.t_hs0 / self.step_time
+
+    @property
+    def stance_fraction(self) -> float:
+        """Share of the gait cycle one foot is down: 1 - t_HS0 / t_Step."""
+        return 1.0 - self.t_hs0 / self.step_time
+
+    @property
+    def heel_strike_phase(self) -> float:
+        """u_HS = t_HS0 / t_Step."""
+        return self.t_hs0 / self.step_time
+
+
+def amplitude_y(step_width: float, speed: float, step_length: float, law: str) -> float:
+    """Return A_y (eq. 3 text). 'paper' is d_SW / (2 pi omega d_SL) = d_SW / (2 pi v)."""
+    if law == 'paper':
+        frequency = speed / step_length
+        return step_width / (2.0 * math.pi * frequency * step_length)
+    return step_width / (2.0 * math.pi)
+
+
+@functools.lru_cache(maxsize=4096)
+def gait_parameters(subject: SubjectParameters, speed: float,
+                    options: GaitOptions = GaitOptions()) -> GaitParameters:
+    """Return the steady gait at `speed` (m/s), or raise InfeasibleGait naming the reason."""
+    if not math.isfinite(speed) or speed <= 0.0:
+        raise InfeasibleGait(f'speed: {speed!r} m/s; a steady gait needs a finite speed > 0')
+    d = subject.foot_cor_distance
+    width = subject.step_width(speed)
+    length = subject.step_length(speed)
+    theta = subject.heel_strike_angle(speed)
+    step_time = length / speed
+    a_y = amplitude_y(width, speed, length, options.a_y_law)
+    half_width = width / 2.0
+    if not a_y < width / math.pi:
+        raise InfeasibleGait(
+            f'speed {speed:.3f} m/s: A_y = {a_y:.4f} m is not below d_SW / pi = '
+            f'{width / math.pi:.4f} m, so the saddle line would run backwards (note 11)')
+
+    # eq. 6 line 1, corrected sign (note 13): the saddle line reaches the landing heel.
+    reach = length - d * math.cos(theta)
+
+    def heel_strike_residual(t):
+        return width * speed * t - reach * (half_width - a_y * math.cos(math.pi * t / step_time))
+
+    t_hs0 = brentq(heel_strike_residual, 0.0, step_time, xtol=1e-12)
+    if not 0.0 < t_hs0 < step_time / 2.0:
+        raise InfeasibleGait(
+            f'speed {speed:.3f} m/s: heel strike at {t_hs0:.4f} s leaves no double support in '
+            f'a step of {step_time:.4f} s')
+
+    # eq. 2 and z_MAX (notes 2, 3, 6).
+    lateral_and_ankle = subject.pendulum_length ** 2 - half_width ** 2 \
+        - subject.ankle_cor_distance ** 2
+    z_max = math.sqrt(lateral_and_ankle)
+    leg = z_max - subject.ankle_height                     # L_leg
+    leg_reach_sq = leg ** 2 + half_width ** 2              # L^2, ankle to CoM
+
+    # eq. 6 line 2 (note 16): CoM height with the landing foot at theta about its heel.
+    radius, elevation = subject.ankle_heel_radius, subject.ankle_heel_angle
+    ankle_x = length - d + radius * math.cos(theta + elevation)   # from the support CoR
+    ankle_z = radius * math.sin(theta + elevation)
+    dx = ankle_x - speed * t_hs0
+    dy = half_width + a_y * math.cos(math.pi * t_hs0 / step_time)
+    under = leg_reach_sq - dx ** 2 - dy ** 2
+    if under <= 0.0:
+        raise InfeasibleGait(
+            f'speed {speed:.3f} m/s: the landing ankle is {math.hypot(dx, dy):.4f} m from the '
+            f'CoM, beyond the leg ({math.sqrt(leg_reach_sq):.4f} m)')
+    z_hs = ankle_z + math.sqrt(under)
+    if not z_hs < z_max:
+        raise InfeasibleGait(
+            f'speed {speed:.3f} m/s: CoM height at heel strike {z_hs:.4f} m is not below '
+            f'z_MAX {z_max:.4f} m')
+    a_z = (z_max - z_hs) / 2.0
+    ankle_lead_time = subject.ankle_cor_distance / speed
+
+    # Downward acceleration peaks at z_MAX on the falling branches and at the top of the rise.
+    fall = t_hs0 + ankle_lead_time
+    rise = step_time - t_hs0 - ankle_lead_time
+    if rise <= 0.0:
+        raise InfeasibleGait(f'speed {speed:.3f} m/s: eq. 8 has no rising branch')
+    max_down = a_z * math.pi ** 2 / min(fall, rise) ** 2
+
+    toe_off_time = step_time - t_hs0
+    z_to = float(com_height_steady(t_hs0 / step_time, ankle_lead_time / step_time, z_max, a_z,
+                                   toe_off_time / step_time)[0])
+    dy_to = half_width - a_y * math.cos(math.pi * toe_off_time / step_time)
+    toe_off_angle = toe_rocker_angle(subject, speed * toe_off_time - d, z_to,
+                                     leg_reach_sq - dy_to ** 2)
+    if toe_off_angle is None:
+        raise InfeasibleGait(
+            f'speed {speed:.3f} m/s: at toe-off the CoM is out of reach of the trailing leg '
+            f'even on its toes')
+
+    # Swing speed where the feet pass (t0): the saddle line's rate scaled by the mean of the
+    # affine maps of the two swing halves (docs/model.md, "Swing").
+    line_rate = width * speed / (half_width - a_y)
+    landing_map = (length - d + d * math.cos(theta)) / reach
+    lifting_map = (length - d + d * math.cos(toe_off_angle)) / reach
+    swing_speed_mid = line_rate * (landing_map + lifting_map) / 2.0
+
+    return GaitParameters(
+        speed=speed, step_length=length, step_width=width, heel_strike_angle=theta,
+        step_time=step_time, a_y=a_y, t_hs0=t_hs0, toe_off_time=toe_off_time,
+        ankle_lead_time=ankle_lead_time, z_max=z_max, z_hs=z_hs, a_z=a_z,
+        toe_off_angle=toe_off_angle, swing_speed_mid=swing_speed_mid,
+        max_downward_acceleration=max_down)
+
+
+def com_height_steady(u_hs, u_ankle, z_max, a_z, u):
+    """Eq. 8 in step phase u = t / t_Step, with notes 4, 17 and 18: (z, dz/du), arrays.
+
+    Falls from z_MAX (CoM over the support ankle, u = -u_ankle) to z_HS at heel strike, rises
+    to z_MAX over the next support ankle (u = 1 - u_ankle), then falls again.
+    """
+    u = np.asarray(u, dtype=float)
+    centre = z_max - a_z
+    fall = u_hs + u_ankle
+    rise = 1.0 - u_hs - u_ankle
+    early = np.pi * (u + u_ankle) / fall
+    middle = np.pi * (u - u_hs) / rise
+    late = np.pi * (u - 1.0 + u_ankle) / fall
+    in_early = u <= u_hs
+    in_middle = ~in_early & (u <= 1.0 - u_ankle)
+    angle = np.where(in_early, early, np.where(in_middle, middle, late))
+    sign = np.where(in_middle, -1.0, 1.0)
+    rate = np.where(in_middle, np.pi / rise, np.pi / fall)
+    z = centre + sign * a_z * np.cos(angle)
+    dz_du = -sign * a_z * rate * np.sin(angle)
+    return z, dz_du
+
+
+def toe_rocker_angle(subject: SubjectParameters, com_x, com_z, reach_sq):
+    """Heel-up angle of a foot pivoting on its metatarsus that puts the ankle at leg length.
+
+    `com_x`, `com_z`: CoM relative to the metatarsus (m); `reach_sq`: squared leg length left
+    after the lateral offset. Closed form (two circles meet); 0 if the flat foot reaches; None if
+    no angle does.
+    """
+    return _rocker_angle(subject.ankle_metatarsus_radius, subject.ankle_metatarsus_angle,
+                         -com_x, com_z, reach_sq)
+
+
+def heel_rocker_angle(subject: SubjectParameters, com_x, com_z, reach_sq):
+    """Toe-up angle of a foot pivoting on its heel that puts the ankle at leg length.
+
+    `com_x` is the CoM ahead of the heel (negative when behind it). See toe_rocker_angle.
+    """
+    return _rocker_angle(subject.ankle_heel_radius, subject.ankle_heel_angle,
+                         com_x, com_z, reach_sq)
+
+
+def _rocker_angle(radius, elevation, forward, up, reach_sq):
+    # In the pivot's frame, mirrored so that the ankle sits at angle `elevation + phi` and the
+    # CoM at (forward, up): |C - A|^2 = reach_sq  <=>  C . A = (|C|^2 + radius^2 - reach_sq) / 2.
+    distance = math.hypot(forward, up)
+    flat = (forward - radius * math.cos(elevation)) ** 2 + (up - radius * math.sin(elevation)) ** 2
+    if flat <= reach_sq:
+        return 0.0
+    ratio = (distance ** 2 + radius ** 2 - reach_sq) / (2.0 * radius * distance)
+    if not -1.0 <= ratio <= 1.0:
+        return None
+    # forward cos(a) + up sin(a) = distance cos(a - beta), beta = atan2(up, forward).
+    beta = math.atan2(up, forward)
+    alpha = beta - math.acos(ratio)
+    phi = alpha - elevation
+    return phi if 0.0 <= phi < math.pi / 2.0 else None
+
+
+@dataclass(frozen=True)
+class FeasibleRange:
+    """The speeds at which this subject has a physical gait under the options."""
+
+    low: float
+    high: float
+    reason_low: str
+    reason_high: str
+
+    def contains(self, speed: float) -> bool:
+        """Return whether `speed` lies in [low, high]."""
+        return self.low <= speed <= self.high
+
+
+def gait_feasibility(subject, speed, options=GaitOptions()):
+    """Return None if the gait at `speed` is physical, else the reason it is not."""
+    try:
+        gait = gait_parameters(subject, speed, options)
+    except InfeasibleGait as error:
+        return str(error)
+    limit = (1.0 - options.acceleration_margin) * GRAVITY
+    if gait.max_downward_acceleration > limit:
+        return (f'speed {speed:.3f} m/s: downward CoM acceleration '
+                f'{gait.max_downward_acceleration:.2f} m/s^2 exceeds {limit:.2f} m/s^2 '
+                f'((1 - {options.acceleration_margin}) g)')
+    return None
+
+
+@functools.lru_cache(maxsize=64)
+def feasible_speed_range(subject: SubjectParameters,
+                         options: GaitOptions = GaitOptions()) -> FeasibleRange:
+    """Find the feasible speeds inside the validated 0.6-2.2 m/s (grid scan, then bisection)."""
+    low, high = VALIDATED_SPEEDS
+    grid = [low + (high - low) * i / 160 for i in range(161)]
+    ok = [gait_feasibility(subject, v, options) is None for v in grid]
+    if not any(ok):
+        raise InfeasibleGait(
+            f'subject {subject.name!r}: no feasible speed in {VALIDATED_SPEEDS} m/s; at '
+            f'{low} m/s: {gait_feasibility(subject, low, options)}')
+    # The longest run of feasible grid points.
+    best, start = (0, 0), None
+    for i, flag in enumerate(ok + [False]):
+        if flag and start is None:
+            start = i
+        if not flag and start is not None:
+            if i - start > best[1] - best[0]:
+                best = (start, i)
+            start = None
+    first, last = best[0], best[1] - 1
+
+    def edge(feasible, infeasible):
+        for _ in range(40):
+            middle = (feasible + infeasible) / 2.0
+            if gait_feasibility(subject, middle, options) is None:
+                feasible = middle
+            else:
+                infeasible = middle
+        return feasible, gait_feasibility(subject, infeasible, options)
+
+    if first == 0:
+        v_low, why_low = low, f'the paper validated speeds from {low} m/s'
+    else:
+        v_low, why_low = edge(grid[first], grid[first - 1])
+    if last == len(grid) - 1:
+        v_high, why_high = high, f'the paper validated speeds up to {high} m/s'
+    else:
+        v_high, why_high = edge(grid[last], grid[last + 1])
+    return FeasibleRange(v_low, v_high, why_low, why_high)
+
+
+def standing_height(subject: SubjectParameters, stance_width: float) -> float:
+    """CoM height standing on flat feet at +-width/2, CoM over the CoRs (leg at full length)."""
+    half_width = stance_width / 2.0
+    leg = math.sqrt(subject.pendulum_length ** 2 - half_width ** 2
+                    - subject.ankle_cor_distance ** 2) - subject.ankle_height
+    return subject.ankle_height + math.sqrt(leg ** 2 - subject.ankle_cor_distance ** 2)

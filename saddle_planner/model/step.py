@@ -1,0 +1,353 @@
+"""One step of the planner: from the CoM over one foot's CoR to the CoM over the other's.
+
+A step blends from the gait it starts in (`before`) to the gait it ends in (`after`) with a C2
+smootherstep w(tau / T), and its phase is the integral of the blended step frequency, so that
+position and velocity of the CoM, and position of both feet, are continuous at both ends
+whatever the two gaits are (docs/model.md, "Speed changes"). A start step blends from standing,
+a stop step to standing. Every channel is a vectorised function of the time since step start.
+"""
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+from .gait import com_height_steady, GaitParameters, standing_height
+from .subject import SubjectParameters
+
+# Columns of a sampled step.
+COM_X, COM_Y, COM_Z, COM_VX, COM_VY, COM_VZ = range(6)
+LEFT_X, LEFT_Y, LEFT_Z, LEFT_PITCH = range(6, 10)
+RIGHT_X, RIGHT_Y, RIGHT_Z, RIGHT_PITCH = range(10, 14)
+SPEED, CYCLE = 14, 15
+CHANNELS = ('com_x', 'com_y', 'com_z', 'com_vx', 'com_vy', 'com_vz',
+            'left_x', 'left_y', 'left_z', 'left_pitch',
+            'right_x', 'right_y', 'right_z', 'right_pitch', 'speed', 'cycle')
+
+# Gait phase codes (published as they are; see README).
+STANDING, DOUBLE_SUPPORT, LEFT_SUPPORT, RIGHT_SUPPORT = 0, 1, 2, 3
+PHASE_NAMES = ('standing', 'double_support', 'left_support', 'right_support')
+LEFT, RIGHT = 1, -1
+
+
+def smootherstep(s):
+    """C2 ease 0 -> 1 on [0, 1]: w = 10 s^3 - 15 s^4 + 6 s^5 (clipped outside)."""
+    s = np.minimum(np.maximum(s, 0.0), 1.0)
+    return s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
+
+
+def _smootherstep_scalar(s: float) -> float:
+    s = min(max(s, 0.0), 1.0)
+    return s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
+
+
+def smootherstep_rate(s):
+    """dw/ds of smootherstep."""
+    s = np.minimum(np.maximum(s, 0.0), 1.0)
+    return 30.0 * s * s * (1.0 - s) ** 2
+
+
+def smootherstep_integral(s):
+    """Integral of smootherstep from 0 to s (s in [0, 1]); 1/2 at s = 1."""
+    return s ** 4 * (2.5 + s * (-3.0 + s))
+
+
+@dataclass(frozen=True)
+class GaitEnd:
+    """What a step blends from or to: a steady gait, or standing (speed 0)."""
+
+    speed: float
+    frequency: float
+    a_y: float
+    step_width: float
+    heel_strike_angle: float
+    toe_off_angle: float
+    heel_strike_phase: float
+    ankle_phase: float
+    z_max: float
+    a_z: float
+    swing_speed_mid: float
+    swing_time: float
+    standing: bool
+
+    @classmethod
+    def walking(cls, gait: GaitParameters) -> 'GaitEnd':
+        """Wrap a steady gait."""
+        return cls(gait.speed, gait.frequency, gait.a_y, gait.step_width,
+                   gait.heel_strike_angle, gait.toe_off_angle, gait.heel_strike_phase,
+                   gait.ankle_lead_time / gait.step_time, gait.z_max, gait.a_z,
+                   gait.swing_speed_mid, 2.0 * gait.t_hs0, False)
+
+    @classmethod
+    def stand(cls, subject: SubjectParameters, stance_width: float) -> 'GaitEnd':
+        """Standing on flat feet `stance_width` apart, CoM centred over them."""
+        return cls(0.0, 0.0, 0.0, stance_width, 0.0, 0.0, 0.0, 0.0,
+                   standing_height(subject, stance_width), 0.0, 0.0, 0.0, True)
+
+    def height(self, u):
+        """CoM height and its rate per unit phase in this gait, at step phase u."""
+        if self.standing:
+            return np.full_like(u, self.z_max), np.zeros_like(u)
+        return com_height_steady(self.heel_strike_phase, self.ankle_phase, self.z_max,
+                                 self.a_z, u)
+
+
+@dataclass(frozen=True)
+class StepStart:
+    """Where a step begins: the support foot and where the other foot is."""
+
+    time: float
+    support_side: int       # LEFT (+1) or RIGHT (-1)
+    support_x: float        # support foot CoR
+    support_y: float
+    other_y: float          # lateral position of the other foot at step start (its x = support_x)
+
+
+class Step:
+    """A planned step: scalars fixed at construction, channels evaluated on demand."""
+
+    def __init__(self, subject: SubjectParameters, start: StepStart, before: GaitEnd,
+                 after: GaitEnd):
+        if before.standing and after.standing:
+            raise ValueError('a step must start or end walking')
+        self.subject, self.start, self.before, self.after = subject, start, before, after
+        self.kind = 'start' if before.standing else 'stop' if after.standing else 'walk'
+        self.steady = before == after
+        walking = after if before.standing else before if after.standing else None
+        f0, f1 = before.frequency, after.frequency
+        self.duration = 2.0 / (f0 + f1)
+        self.travel = self.duration * (before.speed + after.speed) / 2.0
+        self.landing_x = start.support_x + self.travel
+
+        if walking is None:
+            u_hs = (before.heel_strike_phase + after.heel_strike_phase) / 2.0
+        else:
+            u_hs = walking.heel_strike_phase
+        self.heel_strike_time = self._time_at_phase(u_hs)
+        self.toe_off_time = self._time_at_phase(1.0 - u_hs)
+        w_hs = _smootherstep_scalar(self.heel_strike_time / self.duration)
+        w_to = _smootherstep_scalar(self.toe_off_time / self.duration)
+
+        def blend(name, weight):
+            if walking is not None:
+                return getattr(walking, name)
+            return getattr(before, name) + (getattr(after, name) - getattr(before, name)) * weight
+
+        self.heel_strike_angle = blend('heel_strike_angle', w_hs)
+        self.toe_off_angle = blend('toe_off_angle', w_to)
+        landing_width = before.step_width + (after.step_width - before.step_width) * w_hs
+        self.landing_y = -start.support_side * landing_width / 2.0
+        d = subject.foot_cor_distance
+        self.heel_strike_x = self.landing_x - d + d * math.cos(self.heel_strike_angle)
+        self.toe_off_x = start.support_x + d - d * math.cos(self.toe_off_angle)
+        # Swing durations for the steps that swing a foot from or to flat ground.
+        swing = walking.swing_time if walking is not None else before.swing_time
+        self.lift_time = max(0.0, self.heel_strike_time - swing) if self.kind == 'start' else 0.0
+        self.settle_time = (min(self.toe_off_time + swing,
+                                self.duration - 0.1 * (self.duration - self.toe_off_time))
+                            if self.kind == 'stop' else self.duration)
+        self._prepare_swings()
+
+    # ---- time and the CoM --------------------------------------------------------------
+    def _phase(self, tau):
+        """Step phase u(tau) in [0, 1] and du/dtau: the integrated blended frequency."""
+        f0, f1, T = self.before.frequency, self.after.frequency, self.duration
+        s = tau / T
+        return (f0 * tau + (f1 - f0) * T * smootherstep_integral(s),
+                f0 + (f1 - f0) * smootherstep(s))
+
+    def _time_at_phase(self, u_target):
+        """Invert u(tau): closed form at constant frequency, else safeguarded Newton."""
+        if self.before.frequency == self.after.frequency:
+            return u_target * self.duration
+        low, high = 0.0, self.duration
+        tau = u_target * self.duration
+        for _ in range(60):
+            u, rate = self._phase(tau)
+            error = u - u_target
+            if abs(error) < 1e-13:
+                break
+            if error > 0.0:
+                high = tau
+            else:
+                low = tau
+            step = tau - error / rate if rate > 0.0 else -1.0
+            tau = step if low < step < high else (low + high) / 2.0
+        return float(tau)
+
+    def com(self, tau):
+        """CoM rows (x, y, z, vx, vy, vz) at times `tau` (s since step start), and the phase u."""
+        tau = np.asarray(tau, dtype=float)
+        before, after, T = self.before, self.after, self.duration
+        side = self.start.support_side
+        com = np.empty((6, tau.size))
+        if self.steady:     # steady gait: no blend terms
+            u, u_rate = before.frequency * tau, before.frequency
+            com[COM_X] = self.start.support_x + before.speed * tau
+            com[COM_VX] = before.speed
+            amplitude, amplitude_rate = before.a_y, 0.0
+        else:
+            s = tau / T
+            w, w_rate = smootherstep(s), smootherstep_rate(s) / T
+            w_int = smootherstep_integral(s)
+            f0, f1 = before.frequency, after.frequency
+            u, u_rate = f0 * tau + (f1 - f0) * T * w_int, f0 + (f1 - f0) * w
+            com[COM_X] = (self.start.support_x + before.speed * tau
+                          + (after.speed - before.speed) * T * w_int)
+            com[COM_VX] = before.speed + (after.speed - before.speed) * w
+            amplitude = before.a_y + (after.a_y - before.a_y) * w
+            amplitude_rate = (after.a_y - before.a_y) * w_rate
+        angle = np.pi * u
+        cos_u, sin_u = np.cos(angle), np.sin(angle)
+        com[COM_Y] = side * amplitude * cos_u
+        com[COM_VY] = side * (amplitude_rate * cos_u - (amplitude * np.pi) * sin_u * u_rate)
+        z0, dz0 = before.height(u)
+        if self.steady:
+            com[COM_Z], com[COM_VZ] = z0, dz0 * u_rate
+        else:
+            z1, dz1 = after.height(u)
+            com[COM_Z] = z0 + w * (z1 - z0)
+            com[COM_VZ] = (dz0 + w * (dz1 - dz0)) * u_rate + w_rate * (z1 - z0)
+        return com, u
+
+    # ---- feet ---------------------------------------------------------------------------
+    @staticmethod
+    def _saddle_line(com, pivot_x, pivot_y, target_y):
+        """Where the line from a support CoR through the CoM meets the other foot's lateral line.
+
+        Note 11: x_int = x_S + (x_CoM - x_S) (y_O - y_S) / (y_CoM - y_S), and its rate.
+        """
+        x, y, vx, vy = com[COM_X], com[COM_Y], com[COM_VX], com[COM_VY]
+        gap = target_y - pivot_y
+        k = gap / (y - pivot_y)
+        k_rate = -k * vy / (y - pivot_y)
+        return pivot_x + (x - pivot_x) * k, vx * k + (x - pivot_x) * k_rate
+
+    def _prepare_swings(self):
+        """Scalars of the two saddle-line swing halves (affine map plus Hermite end fixes)."""
+        start = self.start
+        ends, _ = self.com([0.0, self.heel_strike_time, self.toe_off_time, self.duration])
+        self._landing_swing = self._lifting_swing = None
+        if self.kind != 'start':
+            span = self.heel_strike_time
+            (_, line), (rate0, rate1) = self._saddle_line(
+                ends[:, :2], start.support_x, start.support_y, self.landing_y)
+            scale = (self.heel_strike_x - start.support_x) / (line - start.support_x)
+            self._landing_swing = (scale, (self.before.swing_speed_mid - scale * rate0) * span,
+                                   -scale * rate1 * span)
+        if self.kind != 'stop':
+            span = self.duration - self.toe_off_time
+            (line, _), (rate0, rate1) = self._saddle_line(
+                ends[:, 2:], self.landing_x, self.landing_y, start.support_y)
+            scale = (self.toe_off_x - self.landing_x) / (line - self.landing_x)
+            self._lifting_swing = (scale, -scale * rate0 * span,
+                                   (self.after.swing_speed_mid - scale * rate1) * span)
+
+    @staticmethod
+    def _saddle_swing(com, s, pivot_x, pivot_y, target_y, fixes):
+        """A swing half: the saddle line mapped affinely, plus cubic Hermite end corrections."""
+        scale, fix_start, fix_end = fixes
+        line, _ = Step._saddle_line(com, pivot_x, pivot_y, target_y)
+        return (pivot_x + scale * (line - pivot_x) + fix_start * s * (1.0 - s) ** 2
+                + fix_end * s * s * (s - 1.0))
+
+    def _swing_from_ground(self, tau, t0, t1, start, end):
+        """A full swing between two ground poses (start and stop steps): eases and a lift.
+
+        `start` and `end` are (x, y, z, pitch); returns four rows.
+        """
+        e = smootherstep((tau - t0) / (t1 - t0))
+        rows = np.empty((4, tau.size))
+        for row, (a, b) in enumerate(zip(start, end)):
+            rows[row] = a + (b - a) * e
+        lift = self.subject.swing_clearance - (start[2] + end[2]) / 2.0
+        rows[2] += lift * 16.0 * (e * (1.0 - e)) ** 2
+        return rows
+
+    def feet(self, tau, com):
+        """Support-foot and other-foot rows (x, y, z, pitch) and the phase codes.
+
+        `tau` must be sorted; `com` is what com(tau) returned for it.
+        """
+        start, d = self.start, self.subject.foot_cor_distance
+        clearance = self.subject.swing_clearance
+        t_hs, t_to, t_lift, t_settle, T = (self.heel_strike_time, self.toe_off_time,
+                                           self.lift_time, self.settle_time, self.duration)
+        i_lift, i_hs, i_to, i_settle = np.searchsorted(tau, [t_lift, t_hs, t_to, t_settle])
+        support = np.empty((4, tau.size))
+        other = np.empty((4, tau.size))
+
+        # The support foot: toe rocker (heel up about the metatarsus) until toe-off, then swing.
+        heel_up = self.toe_off_angle * smootherstep(tau[:i_to] / t_to)
+        support[0, :i_to] = start.support_x + d - d * np.cos(heel_up)
+        support[1] = start.support_y
+        support[2, :i_to] = d * np.sin(heel_up)
+        support[3, :i_to] = heel_up
+        z_to = d * math.sin(self.toe_off_angle)
+        late = slice(i_to, None)
+        if self.kind == 'stop':
+            support[:, late] = self._swing_from_ground(
+                tau[late], t_to, t_settle, (self.toe_off_x, start.support_y, z_to,
+                                            self.toe_off_angle),
+                (self.landing_x, -self.landing_y, 0.0, 0.0))
+        else:
+            s = (tau[late] - t_to) / (T - t_to)
+            e = smootherstep(s)
+            support[0, late] = self._saddle_swing(com[:, late], s, self.landing_x,
+                                                  self.landing_y, start.support_y,
+                                                  self._lifting_swing)
+            support[2, late] = z_to + (clearance - z_to) * e
+            support[3, late] = self.toe_off_angle * (1.0 - e)
+
+        # The other foot: swings in, lands on its heel, rolls flat about the heel, stays flat.
+        swing = slice(None, i_hs)
+        z_hs = d * math.sin(self.heel_strike_angle)
+        if self.kind == 'start':
+            other[:, swing] = self._swing_from_ground(
+                tau[swing], t_lift, t_hs, (start.support_x, start.other_y, 0.0, 0.0),
+                (self.heel_strike_x, self.landing_y, z_hs, -self.heel_strike_angle))
+        else:
+            s = tau[swing] / t_hs
+            e = smootherstep(s)
+            other[0, swing] = self._saddle_swing(com[:, swing], s, start.support_x,
+                                                 start.support_y, self.landing_y,
+                                                 self._landing_swing)
+            other[1, swing] = start.other_y + (self.landing_y - start.other_y) * e
+            other[2, swing] = clearance + (z_hs - clearance) * e
+            other[3, swing] = -self.heel_strike_angle * e
+        rock = slice(i_hs, i_to)
+        toe_up = self.heel_strike_angle * (1.0 - smootherstep((tau[rock] - t_hs) / (t_to - t_hs)))
+        other[0, rock] = self.landing_x - d + d * np.cos(toe_up)
+        other[2, rock] = d * np.sin(toe_up)
+        other[3, rock] = -toe_up
+        other[0, i_to:] = self.landing_x
+        other[2:, i_to:] = 0.0
+        other[1, i_hs:] = self.landing_y
+
+        side = start.support_side
+        phase = np.full(tau.size, DOUBLE_SUPPORT, dtype=np.int8)
+        phase[i_lift:i_hs] = LEFT_SUPPORT if side == LEFT else RIGHT_SUPPORT
+        phase[i_to:i_settle if self.kind == 'stop' else None] = (
+            RIGHT_SUPPORT if side == LEFT else LEFT_SUPPORT)
+        return support, other, phase
+
+    def evaluate(self, tau):
+        """All channels at sorted times `tau` (s since step start): (n, 16) values, (n,) phase."""
+        tau = np.atleast_1d(np.asarray(tau, dtype=float))
+        com, u = self.com(tau)
+        support, other, phase = self.feet(tau, com)
+        values = np.empty((tau.size, len(CHANNELS)))
+        values[:, :6] = com.T
+        left, right = (support, other) if self.start.support_side == LEFT else (other, support)
+        values[:, LEFT_X:LEFT_PITCH + 1] = left.T
+        values[:, RIGHT_X:RIGHT_PITCH + 1] = right.T
+        values[:, SPEED] = self.after.speed
+        values[:, CYCLE] = (0.0 if self.start.support_side == LEFT else 0.5) + u / 2.0
+        return values, phase
+
+    def next_start(self) -> StepStart:
+        """Where the following step begins: the foot that landed here supports it."""
+        support_y = self.landing_y
+        other_y = -self.landing_y if self.kind == 'stop' else self.start.support_y
+        return StepStart(self.start.time + self.duration, -self.start.support_side,
+                         self.landing_x, support_y, other_y)

@@ -1,0 +1,240 @@
+"""One subject's body geometry and gait regressions (the paper's eq. 1 and eq. 2 inputs).
+
+Lengths are metres, angles radians (REP 103). Lengths that scale with the body are given as
+fractions of the body height, as the paper does, so that a subject file only changes what was
+measured. The defaults are the paper's virtual subject (h = 1.71 m).
+"""
+
+from dataclasses import dataclass, fields
+import math
+
+import yaml
+
+NODE_NAME = 'saddle_planner'
+#: The walking speeds over which the paper's regressions were fitted (m/s).
+VALIDATED_SPEEDS = (0.6, 2.2)
+
+
+class SubjectError(ValueError):
+    """A subject parameter is missing, unknown, of the wrong type or out of range."""
+
+
+@dataclass(frozen=True)
+class SubjectParameters:
+    """Body geometry and gait regressions of one subject (see docs/model.md, eq. 1 and 2)."""
+
+    name: str = 'virtual_subject'
+    #: h: body height (m).
+    body_height: float = 1.71
+    #: d: distance of the foot's centre of rotation from the heel and from the metatarsus (m).
+    foot_cor_distance: float = 0.0921
+    #: L_P0 / h: maximum pendulum (CoR to CoM) length over body height.
+    pendulum_length_ratio: float = 0.5943
+    #: d_xAH / h: ankle joint ahead of the heel, over body height.
+    ankle_heel_distance_ratio: float = 0.0253
+    #: d_zA / h: ankle joint above the sole, over body height.
+    ankle_height_ratio: float = 0.039
+    #: d_SW = slope * v + intercept (m): step width.
+    step_width_slope: float = -0.009149
+    step_width_intercept: float = 0.1072
+    #: d_SL = slope * v + intercept (m): step length (the paper's 2 (0.09399 v + 0.1624)).
+    step_length_slope: float = 0.18798
+    step_length_intercept: float = 0.3248
+    #: theta_MaxHS = slope * v + intercept (rad): the paper's -1.162 v + 9.198 degrees.
+    heel_strike_angle_slope: float = -0.020280628
+    heel_strike_angle_intercept: float = 0.160535778
+    #: Peak height of the swinging foot's CoR above the ground (m); not in the paper.
+    swing_clearance: float = 0.06
+
+    def __post_init__(self):
+        _check_types(self)
+        _check_ranges(self)
+        _check_geometry(self)
+
+    # Derived body constants (eq. 2 block, with the readings of docs/model.md).
+    @property
+    def pendulum_length(self) -> float:
+        """L_P0 (m)."""
+        return self.pendulum_length_ratio * self.body_height
+
+    @property
+    def ankle_heel_distance(self) -> float:
+        """d_xAH (m)."""
+        return self.ankle_heel_distance_ratio * self.body_height
+
+    @property
+    def ankle_height(self) -> float:
+        """d_zA (m)."""
+        return self.ankle_height_ratio * self.body_height
+
+    @property
+    def ankle_cor_distance(self) -> float:
+        """d_xA = d - d_xAH (m): the ankle lies this far behind the foot's CoR."""
+        return self.foot_cor_distance - self.ankle_heel_distance
+
+    @property
+    def ankle_metatarsus_distance(self) -> float:
+        """d_xAMT = 2 d - d_xAH (m)."""
+        return 2.0 * self.foot_cor_distance - self.ankle_heel_distance
+
+    @property
+    def ankle_heel_radius(self) -> float:
+        """D_AH (m): heel to ankle."""
+        return math.hypot(self.ankle_height, self.ankle_heel_distance)
+
+    @property
+    def ankle_heel_angle(self) -> float:
+        """theta_DAH (rad): elevation of the ankle seen from the heel."""
+        return math.atan2(self.ankle_height, self.ankle_heel_distance)
+
+    @property
+    def ankle_metatarsus_radius(self) -> float:
+        """D_AMT (m): metatarsus to ankle."""
+        return math.hypot(self.ankle_height, self.ankle_metatarsus_distance)
+
+    @property
+    def ankle_metatarsus_angle(self) -> float:
+        """theta_DMT (rad): elevation of the ankle seen from the metatarsus."""
+        return math.atan2(self.ankle_height, self.ankle_metatarsus_distance)
+
+    def step_width(self, speed: float) -> float:
+        """d_SW(v) of eq. 1 (m)."""
+        return self.step_width_slope * speed + self.step_width_intercept
+
+    def step_length(self, speed: float) -> float:
+        """d_SL(v) of eq. 1 (m)."""
+        return self.step_length_slope * speed + self.step_length_intercept
+
+    def heel_strike_angle(self, speed: float) -> float:
+        """theta_MaxHS(v) of eq. 1 (rad)."""
+        return self.heel_strike_angle_slope * speed + self.heel_strike_angle_intercept
+
+    def as_dict(self) -> dict:
+        """Return the parameters as a plain mapping (the form of a subject file)."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    @classmethod
+    def from_mapping(cls, values: dict, where: str = 'subject') -> 'SubjectParameters':
+        """Build from a complete mapping; every key is required and no other is allowed."""
+        if not isinstance(values, dict):
+            raise SubjectError(
+                f'{where}: expected a mapping of subject parameters, got '
+                f'{type(values).__name__} {values!r}')
+        allowed = [f.name for f in fields(cls)]
+        unknown = sorted(set(values) - set(allowed))
+        if unknown:
+            raise SubjectError(
+                f'{where}.{unknown[0]}: unknown subject parameter (value {values[unknown[0]]!r}); '
+                f'allowed: {", ".join(allowed)}')
+        missing = [name for name in allowed if name not in values]
+        if missing:
+            raise SubjectError(
+                f'{where}.{missing[0]}: missing; a subject file must set every one of: '
+                f'{", ".join(allowed)}')
+        try:
+            return cls(**values)
+        except SubjectError as error:
+            raise SubjectError(f'{where}.{error}') from None
+
+
+# Allowed open/closed ranges of each numeric parameter: (low, high, what is allowed).
+_RANGES = {
+    'body_height': (0.5, 2.5, 'a body height in metres, 0.5 < h <= 2.5'),
+    'foot_cor_distance': (0.0, 0.2, 'a length in metres, 0 < d <= 0.2'),
+    'pendulum_length_ratio': (0.0, 1.0, 'a fraction of body height, 0 < ratio < 1'),
+    'ankle_heel_distance_ratio': (0.0, 0.2, 'a fraction of body height, 0 < ratio <= 0.2'),
+    'ankle_height_ratio': (0.0, 0.2, 'a fraction of body height, 0 < ratio <= 0.2'),
+    'step_width_slope': (-1.0, 1.0, 'a slope in s, -1 < slope < 1'),
+    'step_width_intercept': (0.0, 1.0, 'a width in metres, 0 < width < 1'),
+    'step_length_slope': (-2.0, 2.0, 'a slope in s, -2 < slope < 2'),
+    'step_length_intercept': (-2.0, 2.0, 'a length in metres, -2 < length < 2'),
+    'heel_strike_angle_slope': (-1.0, 1.0, 'a slope in rad s/m, -1 < slope < 1'),
+    'heel_strike_angle_intercept': (-0.8, 0.8, 'an angle in radians, -0.8 < angle < 0.8'),
+    'swing_clearance': (0.0, 0.5, 'a height in metres, 0 < clearance <= 0.5'),
+}
+
+
+def _check_types(subject: SubjectParameters) -> None:
+    for f in fields(subject):
+        value = getattr(subject, f.name)
+        if f.type is str or f.type == 'str':
+            if not isinstance(value, str) or not value:
+                raise SubjectError(
+                    f'{f.name}: expected a non-empty string, got {type(value).__name__} '
+                    f'{value!r}')
+            continue
+        if isinstance(value, bool) or not isinstance(value, float):
+            hint = f' (write {float(value)!r}, not {value!r})' if (
+                isinstance(value, int) and not isinstance(value, bool)) else ''
+            raise SubjectError(
+                f'{f.name}: expected a float{hint}, got {type(value).__name__} {value!r}')
+        if not math.isfinite(value):
+            raise SubjectError(f'{f.name}: expected a finite float, got {value!r}')
+
+
+def _check_ranges(subject: SubjectParameters) -> None:
+    for name, (low, high, allowed) in _RANGES.items():
+        value = getattr(subject, name)
+        if not low < value <= high:
+            raise SubjectError(f'{name}: {value!r} is out of range; allowed: {allowed}')
+
+
+def _check_geometry(subject: SubjectParameters) -> None:
+    """Reject geometry that cannot close anywhere in the validated speed range."""
+    if subject.ankle_cor_distance <= 0.0:
+        raise SubjectError(
+            f'ankle_heel_distance_ratio: {subject.ankle_heel_distance_ratio!r} puts the ankle '
+            f'{subject.ankle_heel_distance:.4f} m ahead of the heel, at or beyond the foot CoR '
+            f'(foot_cor_distance {subject.foot_cor_distance!r} m); allowed: d_xAH < d')
+    reach = subject.pendulum_length
+    for speed in VALIDATED_SPEEDS:
+        width = subject.step_width(speed)
+        length = subject.step_length(speed)
+        if width <= 0.0:
+            raise SubjectError(
+                f'step_width_slope: the step width at {speed} m/s is {width:.4f} m; '
+                f'allowed: a positive step width over {VALIDATED_SPEEDS} m/s')
+        if length <= 2.0 * subject.foot_cor_distance:
+            raise SubjectError(
+                f'step_length_slope: the step length at {speed} m/s is {length:.4f} m; '
+                f'allowed: longer than a foot (2 d = {2 * subject.foot_cor_distance:.4f} m)')
+        closing = reach ** 2 - (width / 2.0) ** 2 - subject.ankle_cor_distance ** 2
+        if closing <= subject.ankle_height ** 2:
+            raise SubjectError(
+                f'step_width_intercept: half the step width at {speed} m/s '
+                f'({width / 2.0:.4f} m) with the ankle offset leaves no leg under a '
+                f'pendulum of {reach:.4f} m; allowed: (d_SW/2)^2 + d_xA^2 + d_zA^2 < L_P0^2')
+        if abs(subject.heel_strike_angle(speed)) >= math.pi / 4.0:
+            raise SubjectError(
+                f'heel_strike_angle_slope: the heel-strike angle at {speed} m/s is '
+                f'{subject.heel_strike_angle(speed):.4f} rad; allowed: below pi/4')
+
+
+def load_subject_file(path) -> SubjectParameters:
+    """Read the subject from a node parameter file (`saddle_planner: ros__parameters: subject:`)."""
+    parameters = load_parameter_file(path)
+    if 'subject' not in parameters:
+        raise SubjectError(
+            f'{path}: no `subject` under `{NODE_NAME}: ros__parameters:`; '
+            f'found keys: {sorted(parameters)}')
+    return SubjectParameters.from_mapping(parameters['subject'])
+
+
+def load_parameter_file(path) -> dict:
+    """Return the `ros__parameters` mapping for this node from a ROS 2 parameter YAML."""
+    try:
+        with open(path, encoding='utf-8') as stream:
+            document = yaml.safe_load(stream)
+    except OSError as error:
+        raise SubjectError(f'{path}: cannot read the parameter file: {error.strerror}') from None
+    except yaml.YAMLError as error:
+        raise SubjectError(f'{path}: not valid YAML: {error}') from None
+    if not isinstance(document, dict):
+        raise SubjectError(f'{path}: expected a mapping with `{NODE_NAME}:` at the top')
+    for node_key in (NODE_NAME, '/' + NODE_NAME, '/**'):
+        section = document.get(node_key)
+        if isinstance(section, dict) and isinstance(section.get('ros__parameters'), dict):
+            return section['ros__parameters']
+    raise SubjectError(
+        f'{path}: expected `{NODE_NAME}: ros__parameters:` at the top, found keys '
+        f'{sorted(document)}')

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Create or refresh ./.venv from requirements.txt and install this package into it (editable).
+# Idempotent: a stamp holding the hash of requirements.txt and setup.py skips work when unchanged.
+set -euo pipefail
+repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+venv="${SADDLE_VENV:-$repo/.venv}"
+python="${PYTHON:-python3}"
+stamp="$venv/.saddle_planner_stamp"
+want="$(cat "$repo/requirements.txt" "$repo/setup.py" | sha256sum | cut -d' ' -f1)"
+if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ]; then
+  exit 0
+fi
+echo "setting up $venv (one-off, about a minute)" >&2
+"$python" -m venv "$venv"
+"$venv/bin/python" -m pip install --quiet --upgrade pip
+"$venv/bin/python" -m pip install --quiet -r "$repo/requirements.txt"
+"$venv/bin/python" -m pip install --quiet --no-deps --no-build-isolation -e "$repo"
+echo "$want" > "$stamp"
