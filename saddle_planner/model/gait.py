@@ -1,4 +1,5 @@
-"""Steady-gait parameters at one walking speed: eq. 1, 2, 3, 6 and 8 with docs/model.md's readings.
+"""
+Steady-gait parameters at one walking speed: eq. 1, 2, 3, 6 and 8 with docs/model.md's readings.
 
 Everything here is scalar and closed form except t_HS0, the root of eq. 6 line 1 (brentq). The
 results are cached per (subject, speed, options): a planner at constant speed computes them once.
@@ -68,7 +69,7 @@ class GaitParameters:
 
     @property
     def cadence(self) -> float:
-        """Steps per minute."""
+        """Return steps per minute."""
         return 60.0 / self.step_time
 
     @property
@@ -185,7 +186,8 @@ def gait_parameters(subject: SubjectParameters, speed: float,
 
 
 def com_height_steady(u_hs, u_ankle, z_max, a_z, u):
-    """Eq. 8 in step phase u = t / t_Step, with notes 4, 17 and 18: (z, dz/du), arrays.
+    """
+    Eq. 8 in step phase u = t / t_Step, with notes 4, 17 and 18: (z, dz/du), arrays.
 
     Falls from z_MAX (CoM over the support ankle, u = -u_ankle) to z_HS at heel strike, rises
     to z_MAX over the next support ankle (u = 1 - u_ankle), then falls again.
@@ -208,7 +210,8 @@ def com_height_steady(u_hs, u_ankle, z_max, a_z, u):
 
 
 def toe_rocker_angle(subject: SubjectParameters, com_x, com_z, reach_sq):
-    """Heel-up angle of a foot pivoting on its metatarsus that puts the ankle at leg length.
+    """
+    Heel-up angle of a foot pivoting on its metatarsus that puts the ankle at leg length.
 
     `com_x`, `com_z`: CoM relative to the metatarsus (m); `reach_sq`: squared leg length left
     after the lateral offset. Closed form (two circles meet); 0 if the flat foot reaches; None if
@@ -219,7 +222,8 @@ def toe_rocker_angle(subject: SubjectParameters, com_x, com_z, reach_sq):
 
 
 def heel_rocker_angle(subject: SubjectParameters, com_x, com_z, reach_sq):
-    """Toe-up angle of a foot pivoting on its heel that puts the ankle at leg length.
+    """
+    Toe-up angle of a foot pivoting on its heel that puts the ankle at leg length.
 
     `com_x` is the CoM ahead of the heel (negative when behind it). See toe_rocker_angle.
     """
@@ -315,7 +319,7 @@ def feasible_speed_range(subject: SubjectParameters,
 
 
 def standing_height(subject: SubjectParameters, stance_width: float) -> float:
-    """CoM height standing on flat feet at +-width/2, CoM over the CoRs (leg at full length)."""
+    """Return the CoM height standing on flat feet width apart, CoM over the CoRs."""
     half_width = stance_width / 2.0
     leg = math.sqrt(subject.pendulum_length ** 2 - half_width ** 2
                     - subject.ankle_cor_distance ** 2) - subject.ankle_height

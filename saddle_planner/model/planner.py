@@ -1,4 +1,5 @@
-"""The step planner: a world-frame sequence of steps fed by a commanded speed.
+"""
+The step planner: a world-frame sequence of steps fed by a commanded speed.
 
 Stateful but pure (no ROS, no clock): the caller passes times. A command takes effect at the
 next step boundary (at once when standing). Each step is planned once, vectorised, on a fixed
@@ -80,7 +81,7 @@ class PlannedStep:
         self._last = len(times) - 2
 
     def lookup(self, t: float):
-        """Interpolated channels (a 16-vector) and phase code at world time `t`."""
+        """Return the interpolated channels (a 16-vector) and phase code at world time `t`."""
         tau = min(max(t - self.start_time, 0.0), self.times[-1])
         i = int(tau * self.rate)
         if i > self._last:
@@ -104,7 +105,7 @@ class Standing:
         self.feet_x, self.left_y, self.right_y = feet_x, left_y, right_y
 
     def lookup(self, t: float):
-        """The standing pose (a copy) and phase STANDING."""
+        """Return the standing pose (a copy) and phase STANDING."""
         return self.row.copy(), STANDING
 
 
@@ -188,7 +189,7 @@ class StepPlanner:
             self.step_count += 1
 
     def _next_after(self, current, target, now):
-        """The step (or standing) that follows `current` under the target speed."""
+        """Plan the step (or standing) that follows `current` under the target speed."""
         change = self.options.max_speed_change_per_step
         launch = max(self.min_speed, change)
         if isinstance(current, Standing):
@@ -221,7 +222,7 @@ class StepPlanner:
         return GaitEnd.walking(gait_parameters(self.subject, speed, self.options.gait))
 
     def preview(self):
-        """The step that would follow the current one under the present command (or None)."""
+        """Return the step that would follow the current one under this command, or None."""
         if not self.walking:
             return None
         if self._preview is None:

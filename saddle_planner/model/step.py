@@ -1,4 +1,5 @@
-"""One step of the planner: from the CoM over one foot's CoR to the CoM over the other's.
+"""
+One step of the planner: from the CoM over one foot's CoR to the CoM over the other's.
 
 A step blends from the gait it starts in (`before`) to the gait it ends in (`after`) with a C2
 smootherstep w(tau / T), and its phase is the integral of the blended step frequency, so that
@@ -85,7 +86,7 @@ class GaitEnd:
                    standing_height(subject, stance_width), 0.0, 0.0, 0.0, True)
 
     def height(self, u):
-        """CoM height and its rate per unit phase in this gait, at step phase u."""
+        """Return the CoM height and its rate per unit phase in this gait, at step phase u."""
         if self.standing:
             return np.full_like(u, self.z_max), np.zeros_like(u)
         return com_height_steady(self.heel_strike_phase, self.ankle_phase, self.z_max,
@@ -176,7 +177,7 @@ class Step:
         return float(tau)
 
     def com(self, tau):
-        """CoM rows (x, y, z, vx, vy, vz) at times `tau` (s since step start), and the phase u."""
+        """Return CoM rows (x, y, z, vx, vy, vz) at times `tau` (s from step start), and u."""
         tau = np.asarray(tau, dtype=float)
         before, after, T = self.before, self.after, self.duration
         side = self.start.support_side
@@ -213,7 +214,8 @@ class Step:
     # ---- feet ---------------------------------------------------------------------------
     @staticmethod
     def _saddle_line(com, pivot_x, pivot_y, target_y):
-        """Where the line from a support CoR through the CoM meets the other foot's lateral line.
+        """
+        Where the line from a support CoR through the CoM meets the other foot's lateral line.
 
         Note 11: x_int = x_S + (x_CoM - x_S) (y_O - y_S) / (y_CoM - y_S), and its rate.
         """
@@ -245,14 +247,15 @@ class Step:
 
     @staticmethod
     def _saddle_swing(com, s, pivot_x, pivot_y, target_y, fixes):
-        """A swing half: the saddle line mapped affinely, plus cubic Hermite end corrections."""
+        """Swing half: the saddle line mapped affinely, plus cubic Hermite end corrections."""
         scale, fix_start, fix_end = fixes
         line, _ = Step._saddle_line(com, pivot_x, pivot_y, target_y)
         return (pivot_x + scale * (line - pivot_x) + fix_start * s * (1.0 - s) ** 2
                 + fix_end * s * s * (s - 1.0))
 
     def _swing_from_ground(self, tau, t0, t1, start, end):
-        """A full swing between two ground poses (start and stop steps): eases and a lift.
+        """
+        Swing fully between two ground poses (start and stop steps): eases and a lift.
 
         `start` and `end` are (x, y, z, pitch); returns four rows.
         """
@@ -265,7 +268,8 @@ class Step:
         return rows
 
     def feet(self, tau, com):
-        """Support-foot and other-foot rows (x, y, z, pitch) and the phase codes.
+        """
+        Support-foot and other-foot rows (x, y, z, pitch) and the phase codes.
 
         `tau` must be sorted; `com` is what com(tau) returned for it.
         """

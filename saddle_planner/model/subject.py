@@ -1,4 +1,5 @@
-"""One subject's body geometry and gait regressions (the paper's eq. 1 and eq. 2 inputs).
+"""
+One subject's body geometry and gait regressions (the paper's eq. 1 and eq. 2 inputs).
 
 Lengths are metres, angles radians (REP 103). Lengths that scale with the body are given as
 fractions of the body height, as the paper does, so that a subject file only changes what was
@@ -145,7 +146,7 @@ _RANGES = {
     'ankle_heel_distance_ratio': (0.0, 0.2, 'a fraction of body height, 0 < ratio <= 0.2'),
     'ankle_height_ratio': (0.0, 0.2, 'a fraction of body height, 0 < ratio <= 0.2'),
     'step_width_slope': (-1.0, 1.0, 'a slope in s, -1 < slope < 1'),
-    'step_width_intercept': (0.0, 1.0, 'a width in metres, 0 < width < 1'),
+    'step_width_intercept': (0.0, 3.0, 'a width in metres, 0 < width <= 3'),
     'step_length_slope': (-2.0, 2.0, 'a slope in s, -2 < slope < 2'),
     'step_length_intercept': (-2.0, 2.0, 'a length in metres, -2 < length < 2'),
     'heel_strike_angle_slope': (-1.0, 1.0, 'a slope in rad s/m, -1 < slope < 1'),
@@ -211,7 +212,7 @@ def _check_geometry(subject: SubjectParameters) -> None:
 
 
 def load_subject_file(path) -> SubjectParameters:
-    """Read the subject from a node parameter file (`saddle_planner: ros__parameters: subject:`)."""
+    """Read the subject from a node parameter file (`saddle_planner: ros__parameters:`)."""
     parameters = load_parameter_file(path)
     if 'subject' not in parameters:
         raise SubjectError(

@@ -1,0 +1,18 @@
+# The paper's virtual subject (Tiseo et al.): the mean of 12 healthy adults, h = 1.71 m.
+# SI units: metres, seconds, radians. Every key is required; floats are written with a point.
+saddle_planner:
+  ros__parameters:
+    subject:
+      name: "virtual_subject"
+      body_height: 1.71                   # h (m)
+      foot_cor_distance: 0.0921           # d: foot CoR to heel and to metatarsus (m)
+      pendulum_length_ratio: 0.5943       # L_P0 / h
+      ankle_heel_distance_ratio: 0.0253   # d_xAH / h
+      ankle_height_ratio: 0.039           # d_zA / h
+      step_width_slope: -0.009149         # d_SW = slope * v + intercept (m)
+      step_width_intercept: 0.1072
+      step_length_slope: 0.18798          # d_SL = slope * v + intercept (m)
+      step_length_intercept: 0.3248
+      heel_strike_angle_slope: -0.020280628     # theta_MaxHS (rad); -1.162 deg per m/s
+      heel_strike_angle_intercept: 0.160535778  # 9.198 deg
+      swing_clearance: 0.06               # peak swing height of the foot CoR (m)

@@ -1,0 +1,19 @@
+# An example of a subject fitted on its own: a taller adult (h = 1.86 m) whose step width and
+# heel-strike angle did not depend on speed (slopes 0.0, as the paper's R^2 suggests), and whose
+# step length regression was refitted. Body ratios are the paper's.
+saddle_planner:
+  ros__parameters:
+    subject:
+      name: "tall_subject_example"
+      body_height: 1.86
+      foot_cor_distance: 0.1
+      pendulum_length_ratio: 0.5943
+      ankle_heel_distance_ratio: 0.0253
+      ankle_height_ratio: 0.039
+      step_width_slope: 0.0
+      step_width_intercept: 0.11
+      step_length_slope: 0.2
+      step_length_intercept: 0.36
+      heel_strike_angle_slope: 0.0
+      heel_strike_angle_intercept: 0.14
+      swing_clearance: 0.07

@@ -1,0 +1,211 @@
+"""
+`gait`: the offline command line (also `python -m saddle_planner`).
+
+Sub-commands: `table` (gait parameters per speed), `generate` (sample the step planner to CSV),
+`plot` (figures like the paper's). Errors are one clear line on stderr and exit status 2.
+"""
+
+import argparse
+import json
+import math
+import sys
+
+from ..model import (feasible_speed_range, gait_feasibility, gait_parameters, GaitOptions,
+                     InfeasibleGait, load_subject_file, PlannerOptions, SubjectError,
+                     SubjectParameters)
+from ..model.gait import A_Y_LAWS
+from ..model.offline import ProfileError, read_profile, run_profile
+from ..model.step import CHANNELS, PHASE_NAMES
+
+DEFAULT_SPEEDS = '0.6,1.0,1.4,1.8,2.2'
+CSV_COLUMNS = ('t',) + CHANNELS[:14] + ('phase', 'speed')
+
+
+class UsageError(Exception):
+    """A command-line argument cannot be honoured."""
+
+
+def parse_speeds(text):
+    """Parse `0.6,1.0,...` into floats, naming the bad item."""
+    speeds = []
+    for item in text.split(','):
+        try:
+            value = float(item)
+        except ValueError:
+            raise UsageError(f'--speeds: {item!r} is not a number; expected e.g. '
+                             f'{DEFAULT_SPEEDS}') from None
+        if not (math.isfinite(value) and value > 0.0):
+            raise UsageError(f'--speeds: {item!r}; allowed: finite speeds > 0 m/s')
+        speeds.append(value)
+    return speeds
+
+
+def load_subject(path):
+    """Load the subject from a parameter file, or the embedded default (the paper's)."""
+    return SubjectParameters() if path is None else load_subject_file(path)
+
+
+def table_rows(subject, speeds, options):
+    """One dict per speed with the keys of `gait table --json`."""
+    rows = []
+    for speed in speeds:
+        row = {'speed': speed}
+        try:
+            gait = gait_parameters(subject, speed, options)
+        except InfeasibleGait as error:
+            row.update(dict.fromkeys(('t_step', 'cadence', 'step_length', 'step_width', 'a_y',
+                                      'a_z', 't_hs0', 'z_max', 'double_support_pct',
+                                      'stance_pct')))
+            row.update(feasible=False, reason=str(error))
+            rows.append(row)
+            continue
+        reason = gait_feasibility(subject, speed, options)
+        row.update(t_step=gait.step_time, cadence=gait.cadence, step_length=gait.step_length,
+                   step_width=gait.step_width, a_y=gait.a_y, a_z=gait.a_z, t_hs0=gait.t_hs0,
+                   z_max=gait.z_max, double_support_pct=100.0 * gait.double_support_fraction,
+                   stance_pct=100.0 * gait.stance_fraction, feasible=reason is None,
+                   reason=reason or '')
+        rows.append(row)
+    return rows
+
+
+def command_table(args):
+    subject = load_subject(args.subject)
+    options = GaitOptions(a_y_law=args.a_y_law)
+    rows = table_rows(subject, parse_speeds(args.speeds), options)
+    if args.json:
+        print(json.dumps(rows, indent=2))
+        return 0
+    feasible = feasible_speed_range(subject, options)
+    print(f'subject {subject.name} (h = {subject.body_height} m), A_y law {args.a_y_law}; '
+          f'feasible {feasible.low:.2f}-{feasible.high:.2f} m/s')
+    header = ('v m/s', 't_Step s', 'cadence', 'd_SL m', 'd_SW m', 'A_y m', 'A_z m',
+              't_HS0 s', 'z_MAX m', 'DS %', 'stance %', 'feasible')
+    print(' '.join(f'{h:>9}' for h in header))
+    keys = ('speed', 't_step', 'cadence', 'step_length', 'step_width', 'a_y', 'a_z', 't_hs0',
+            'z_max', 'double_support_pct', 'stance_pct')
+    digits = (2, 4, 1, 4, 4, 4, 4, 4, 4, 1, 1)
+    for row in rows:
+        cells = [f'{row[k]:9.{n}f}' if row[k] is not None else f'{"-":>9}'
+                 for k, n in zip(keys, digits)]
+        cells.append(f'{"yes" if row["feasible"] else "no":>9}')
+        print(' '.join(cells))
+    for row in rows:
+        if not row['feasible']:
+            print(f'  {row["speed"]} m/s: {row["reason"]}')
+    return 0
+
+
+def _progress_bar(stream):
+    if not stream.isatty():
+        return None
+
+    def show(done, total):
+        width = 40
+        filled = int(width * done / max(total, 1))
+        stream.write(f'\r[{"#" * filled}{"." * (width - filled)}] {100 * done // total:3d}%')
+        if done >= total:
+            stream.write('\n')
+        stream.flush()
+    return show
+
+
+def command_generate(args):
+    subject = load_subject(args.subject)
+    if args.rate <= 0.0 or not math.isfinite(args.rate) or args.rate > 10000.0:
+        raise UsageError(f'--rate: {args.rate!r}; allowed: 0 < rate <= 10000 Hz')
+    if args.profile is not None:
+        profile = read_profile(args.profile)
+        duration = profile[-1][0]
+    else:
+        if args.speed is None or args.duration is None:
+            raise UsageError('generate needs --speed V --duration S, or --profile FILE')
+        if not (math.isfinite(args.duration) and args.duration > 0.0):
+            raise UsageError(f'--duration: {args.duration!r}; allowed: a duration > 0 s')
+        if not (math.isfinite(args.speed) and args.speed >= 0.0):
+            raise UsageError(f'--speed: {args.speed!r}; allowed: a speed >= 0 m/s')
+        profile, duration = [(0.0, args.speed)], args.duration
+    options = PlannerOptions(gait=GaitOptions(a_y_law=args.a_y_law))
+    times, values, phase, results, planner = run_profile(
+        subject, profile, args.rate, duration, options, _progress_bar(sys.stderr))
+    for t, result in results:
+        if result.status != 'accepted':
+            print(f'gait generate: at t = {t} s: {result.reason}', file=sys.stderr)
+    write_csv(args.out, times, values, phase)
+    print(f'wrote {len(times)} samples ({planner.step_count} steps) to {args.out}')
+    return 0
+
+
+def write_csv(path, times, values, phase):
+    """Write the planner samples with CSV_COLUMNS (SI units)."""
+    names = PHASE_NAMES
+    try:
+        with open(path, 'w', encoding='utf-8') as stream:
+            stream.write(','.join(CSV_COLUMNS) + '\n')
+            for t, row, code in zip(times.tolist(), values.tolist(), phase.tolist()):
+                stream.write(f'{t:.6f},' + ','.join(f'{v:.6f}' for v in row[:14])
+                             + f',{names[code]},{row[14]:.6f}\n')
+    except OSError as error:
+        raise UsageError(f'--out: cannot write {path}: {error.strerror}') from None
+
+
+def command_plot(args):
+    from .plots import plot_model
+    subject = load_subject(args.subject)
+    written = plot_model(subject, parse_speeds(args.speeds), GaitOptions(a_y_law=args.a_y_law),
+                         args.out)
+    for path in written:
+        print(path)
+    return 0
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(
+        prog='gait', description='Offline tools of saddle_planner: the saddle-space gait model.')
+    commands = parser.add_subparsers(dest='command', required=True, metavar='COMMAND')
+
+    def common(sub):
+        sub.add_argument('--subject', metavar='FILE',
+                         help='subject parameter YAML (default: the embedded paper subject)')
+        sub.add_argument('--a-y-law', choices=A_Y_LAWS, default='paper',
+                         help='mediolateral amplitude law (default: paper)')
+
+    table = commands.add_parser('table', help='gait parameters per speed')
+    table.add_argument('--speeds', default=DEFAULT_SPEEDS, help='comma-separated m/s')
+    table.add_argument('--json', action='store_true', help='print a JSON list')
+    common(table)
+    table.set_defaults(run=command_table)
+
+    generate = commands.add_parser('generate', help='sample the step planner into a CSV')
+    generate.add_argument('--speed', type=float, help='constant commanded speed (m/s)')
+    generate.add_argument('--duration', type=float, help='seconds to sample with --speed')
+    generate.add_argument('--profile', metavar='FILE', help='CSV of `t,speed` rows (0 = stand)')
+    generate.add_argument('--rate', type=float, default=100.0, help='samples per second')
+    generate.add_argument('--out', required=True, metavar='FILE.csv')
+    common(generate)
+    generate.set_defaults(run=command_generate)
+
+    plot = commands.add_parser('plot', help="PNG figures like the paper's")
+    plot.add_argument('--speeds', default=DEFAULT_SPEEDS, help='comma-separated m/s')
+    plot.add_argument('--out', required=True, metavar='DIR')
+    common(plot)
+    plot.set_defaults(run=command_plot)
+    return parser
+
+
+def main(argv=None):
+    """Entry point of the `gait` console script."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except (UsageError, SubjectError, ProfileError, InfeasibleGait, ValueError) as error:
+        print(f'gait {args.command}: error: {error}', file=sys.stderr)
+        return 2
+    except BrokenPipeError:         # e.g. `gait table | head`
+        sys.stderr.close()
+        return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,101 @@
+"""PNG figures of the model, like the paper's figures 2-4 (matplotlib, no display needed)."""
+
+import os
+
+import matplotlib
+matplotlib.use('Agg')
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ..model import gait_feasibility, gait_parameters  # noqa: E402
+from ..model.offline import sample_steps, steady_steps  # noqa: E402
+from ..model.step import (  # noqa: E402
+    COM_X, COM_Y, COM_Z, DOUBLE_SUPPORT, LEFT_PITCH, LEFT_SUPPORT, LEFT_X, LEFT_Z, STANDING)
+
+
+def gait_cycle(subject, speed, options, samples=600):
+    """One gait cycle from the left heel strike: cycle %, values, phase (steady `speed`)."""
+    steps = steady_steps(subject, speed, 4, options)
+    start = steps[1].start.time + steps[1].heel_strike_time   # the left foot lands in step 2
+    period = steps[0].duration * 2.0
+    times = start + np.linspace(0.0, period, samples)
+    values, phase = sample_steps(steps, times)
+    return np.linspace(0.0, 100.0, samples), values, phase
+
+
+def _label(subject, speed, options):
+    feasible = gait_feasibility(subject, speed, options) is None
+    return f'{speed:.1f} m/s' + ('' if feasible else ' (infeasible)'), ('-' if feasible else '--')
+
+
+def plot_model(subject, speeds, options, out_dir):
+    """Write the figures for `speeds` into `out_dir`; return their paths."""
+    os.makedirs(out_dir, exist_ok=True)
+    colours = plt.cm.viridis(np.linspace(0.0, 0.9, len(speeds)))
+    cycles = {}
+    for speed in speeds:
+        gait_parameters(subject, speed, options)    # raises a clear InfeasibleGait if none
+        cycles[speed] = gait_cycle(subject, speed, options)
+    written = []
+
+    figure, (top, side, front) = plt.subplots(1, 3, figsize=(15, 4.5))
+    for colour, speed in zip(colours, speeds):
+        _, values, _ = cycles[speed]
+        label, style = _label(subject, speed, options)
+        x = values[:, COM_X] - values[0, COM_X]
+        top.plot(x, values[:, COM_Y], style, color=colour, label=label)
+        side.plot(x, values[:, COM_Z], style, color=colour, label=label)
+        front.plot(values[:, COM_Y], values[:, COM_Z], style, color=colour, label=label)
+    top.set(title='CoM, transverse plane', xlabel='x (m)', ylabel='y (m)')
+    side.set(title='CoM, sagittal plane', xlabel='x (m)', ylabel='z (m)')
+    front.set(title='CoM, frontal plane (the butterfly)', xlabel='y (m)', ylabel='z (m)')
+    front.legend(fontsize=8)
+    written.append(_save(figure, out_dir, 'com_planes.png'))
+
+    figure, (ap, pitch) = plt.subplots(1, 2, figsize=(12, 4.5))
+    for colour, speed in zip(colours, speeds):
+        cycle, values, _ = cycles[speed]
+        label, style = _label(subject, speed, options)
+        ap.plot(cycle, values[:, LEFT_X] - values[0, LEFT_X], style, color=colour, label=label)
+        pitch.plot(cycle, np.degrees(values[:, LEFT_PITCH]), style, color=colour, label=label)
+    ap.set(title='Left foot CoR, anteroposterior', xlabel='gait cycle from heel strike (%)',
+           ylabel='x from heel strike (m)')
+    pitch.set(title='Left foot pitch (+ = toe down)', xlabel='gait cycle from heel strike (%)',
+              ylabel='pitch (deg)')
+    ap.legend(fontsize=8)
+    written.append(_save(figure, out_dir, 'foot_trajectories.png'))
+
+    figure, (height, bars) = plt.subplots(1, 2, figsize=(12, 4.5))
+    for colour, speed in zip(colours, speeds):
+        cycle, values, _ = cycles[speed]
+        label, style = _label(subject, speed, options)
+        height.plot(cycle, values[:, LEFT_Z], style, color=colour, label=label)
+    height.set(title='Left foot CoR height', xlabel='gait cycle from heel strike (%)',
+               ylabel='z (m)')
+    height.legend(fontsize=8)
+    for row, speed in enumerate(speeds):
+        cycle, _, phase = cycles[speed]
+        left_down = np.isin(phase, (DOUBLE_SUPPORT, LEFT_SUPPORT, STANDING))
+        _bars(bars, row, cycle, left_down, 'tab:blue')
+        _bars(bars, row + 0.3, cycle, phase == DOUBLE_SUPPORT, 'tab:orange')
+    bars.set_yticks(np.arange(len(speeds)) + 0.15)
+    bars.set_yticklabels([f'{v:.1f} m/s' for v in speeds])
+    bars.set(title='Phases: left stance (blue), double support (orange)',
+             xlabel='gait cycle from heel strike (%)')
+    written.append(_save(figure, out_dir, 'gait_phases.png'))
+    return written
+
+
+def _bars(axes, row, cycle, mask, colour):
+    edges = np.flatnonzero(np.diff(np.concatenate(([0], mask.astype(int), [0]))))
+    step = cycle[1] - cycle[0]
+    spans = [(cycle[a], (b - a) * step) for a, b in zip(edges[::2], edges[1::2])]
+    axes.broken_barh(spans, (row, 0.25), color=colour)
+
+
+def _save(figure, out_dir, name):
+    path = os.path.join(out_dir, name)
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+    return path

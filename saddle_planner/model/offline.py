@@ -1,0 +1,123 @@
+"""Running the planner without ROS: steady strides and speed profiles sampled at a fixed rate."""
+
+import math
+
+import numpy as np
+
+from .gait import gait_parameters, GaitOptions
+from .planner import PlannerOptions, StepPlanner
+from .step import GaitEnd, LEFT, Step, StepStart
+from .subject import SubjectParameters
+
+
+def steady_steps(subject: SubjectParameters, speed: float, count: int = 2,
+                 options: GaitOptions = GaitOptions()):
+    """`count` consecutive steady steps at `speed`, the first on the left foot, from x = 0."""
+    gait = GaitEnd.walking(gait_parameters(subject, speed, options))
+    half = gait.step_width / 2.0
+    start = StepStart(0.0, LEFT, 0.0, half, -half)
+    steps = []
+    for _ in range(count):
+        step = Step(subject, start, gait, gait)
+        steps.append(step)
+        start = step.next_start()
+    return steps
+
+
+def sample_steps(steps, times):
+    """Evaluate consecutive steps at sorted world times inside them: (n, 16) values, (n,) phase."""
+    times = np.asarray(times, dtype=float)
+    end = steps[-1].start.time + steps[-1].duration
+    if times.size and (times[0] < steps[0].start.time or times[-1] > end + 1e-12):
+        raise ValueError(f'times {times[0]}..{times[-1]} s fall outside the steps '
+                         f'{steps[0].start.time}..{end} s')
+    values = np.empty((times.size, 16))
+    phase = np.empty(times.size, dtype=np.int8)
+    edges = [step.start.time for step in steps] + [steps[-1].start.time + steps[-1].duration]
+    for i, step in enumerate(steps):
+        low = np.searchsorted(times, edges[i])
+        high = np.searchsorted(times, edges[i + 1], side='right' if i == len(steps) - 1
+                               else 'left')
+        if high > low:
+            values[low:high], phase[low:high] = step.evaluate(times[low:high] - edges[i])
+    return values, phase
+
+
+def steady_stride(subject, speed, samples=400, options=GaitOptions()):
+    """One stride (left step then right step) at `speed`: times, values and phase."""
+    steps = steady_steps(subject, speed, 2, options)
+    period = steps[0].duration + steps[1].duration
+    times = np.linspace(0.0, period, samples)
+    values, phase = sample_steps(steps, times)
+    return times, values, phase
+
+
+class ProfileError(ValueError):
+    """A speed profile file is malformed."""
+
+
+def read_profile(path):
+    """Read a `t,speed` CSV (a header line is optional): sorted (t, speed) pairs."""
+    rows = []
+    try:
+        with open(path, encoding='utf-8') as stream:
+            lines = stream.read().splitlines()
+    except OSError as error:
+        raise ProfileError(f'{path}: cannot read the profile: {error.strerror}') from None
+    for number, line in enumerate(lines, start=1):
+        text = line.strip()
+        if not text or text.startswith('#'):
+            continue
+        fields = [field.strip() for field in text.split(',')]
+        if number == 1 and fields[:2] == ['t', 'speed']:
+            continue
+        if len(fields) != 2:
+            raise ProfileError(
+                f'{path}:{number}: expected two fields `t,speed`, got {len(fields)}: {text!r}')
+        try:
+            t, speed = float(fields[0]), float(fields[1])
+        except ValueError:
+            raise ProfileError(
+                f'{path}:{number}: `t,speed` must be numbers, got {text!r}') from None
+        if not (math.isfinite(t) and t >= 0.0):
+            raise ProfileError(f'{path}:{number}: t = {fields[0]!r}; allowed: a finite t >= 0 s')
+        if rows and t < rows[-1][0]:
+            raise ProfileError(
+                f'{path}:{number}: t = {t} goes back in time (previous row t = {rows[-1][0]})')
+        if not (math.isfinite(speed) and speed >= 0.0):
+            raise ProfileError(
+                f'{path}:{number}: speed = {fields[1]!r}; allowed: a finite speed >= 0 m/s '
+                f'(0 = stand)')
+        rows.append((t, speed))
+    if not rows:
+        raise ProfileError(f'{path}: no `t,speed` rows')
+    return rows
+
+
+def run_profile(subject, profile, rate, duration=None, options=PlannerOptions(), progress=None):
+    """
+    Drive a fresh planner with (t, speed) commands and sample it at `rate` Hz.
+
+    Returns times, values (n, 16), phase (n,), the command results and the planner. A command
+    is applied before the sample at its time. `progress(done, total)` is called now and then.
+    """
+    if duration is None:
+        duration = profile[-1][0]
+    count = int(math.floor(duration * rate + 1e-9)) + 1
+    times = np.arange(count) / rate
+    values = np.empty((count, 16))
+    phase = np.empty(count, dtype=np.int8)
+    planner = StepPlanner(subject, options)
+    results = []
+    pending = list(profile)
+    next_command = 0
+    for i, t in enumerate(times):
+        while next_command < len(pending) and pending[next_command][0] <= t + 1e-12:
+            results.append((pending[next_command][0], planner.command(pending[next_command][1])))
+            next_command += 1
+        values[i], phase[i] = planner.sample(float(t))
+        if progress is not None and i % 5000 == 0:
+            progress(i, count)
+    if progress is not None:
+        progress(count, count)
+    return times, values, phase, results, planner

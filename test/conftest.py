@@ -1,0 +1,56 @@
+"""Shared fixtures: paths, the default subject and subject files written for a test."""
+
+import os
+import pathlib
+import sys
+
+import pytest
+
+REPO = pathlib.Path(__file__).resolve().parents[1]
+SHARED = REPO.parent / 'shared'
+sys.path.insert(0, str(REPO))
+
+from saddle_planner.model import SubjectParameters  # noqa: E402
+
+
+@pytest.fixture
+def subject():
+    return SubjectParameters()
+
+
+@pytest.fixture
+def repo():
+    return REPO
+
+
+@pytest.fixture
+def shared():
+    if not SHARED.is_dir():
+        pytest.skip(f'shared/ not found beside the repo at {SHARED}')
+    return SHARED
+
+
+def subject_yaml(values, node='saddle_planner'):
+    """Return a node parameter file holding `values` under `subject:` (values as repr)."""
+    lines = [f'{node}:', '  ros__parameters:', '    subject:']
+    for key, value in values.items():
+        text = f'"{value}"' if isinstance(value, str) else repr(value)
+        lines.append(f'      {key}: {text}')
+    return '\n'.join(lines) + '\n'
+
+
+@pytest.fixture
+def write_subject(tmp_path):
+    """Write a subject file from a mapping; returns its path."""
+    def write(values, name='subject.yaml'):
+        path = tmp_path / name
+        path.write_text(subject_yaml(values))
+        return path
+    return write
+
+
+def python_env():
+    """Return the environment for child Pythons: the parent's whole (ROS wheels need it)."""
+    env = dict(os.environ)
+    env['PYTHONPATH'] = str(REPO) + os.pathsep + env.get('PYTHONPATH', '')
+    return env

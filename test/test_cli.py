@@ -1,0 +1,139 @@
+"""The `gait` command line end to end, in real subprocesses on real files."""
+
+import csv
+import json
+import subprocess
+import sys
+
+from conftest import python_env, REPO
+import numpy as np
+import pytest
+
+
+def gait(*args, cwd=None):
+    return subprocess.run([sys.executable, '-m', 'saddle_planner', *map(str, args)],
+                          capture_output=True, text=True, env=python_env(), cwd=cwd or REPO,
+                          timeout=120)
+
+
+def test_help_lists_the_commands():
+    result = gait('--help')
+    assert result.returncode == 0
+    for command in ('table', 'generate', 'plot'):
+        assert command in result.stdout
+
+
+def test_table_json():
+    result = gait('table', '--speeds', '0.6,1.4,2.2', '--json')
+    assert result.returncode == 0, result.stderr
+    rows = json.loads(result.stdout)
+    keys = {'speed', 't_step', 'cadence', 'step_length', 'step_width', 'a_y', 'a_z', 't_hs0',
+            'z_max', 'double_support_pct', 'stance_pct', 'feasible'}
+    assert all(keys <= set(row) for row in rows)
+    assert [row['speed'] for row in rows] == [0.6, 1.4, 2.2]
+    assert [row['feasible'] for row in rows] == [True, True, False]
+    assert rows[1]['t_step'] == pytest.approx(0.41998, abs=1e-5)
+    assert rows[0]['a_y'] > rows[1]['a_y'] > rows[2]['a_y']
+    assert rows[0]['stance_pct'] > rows[1]['stance_pct'] > rows[2]['stance_pct']
+
+
+def test_table_text_with_a_subject_file_and_the_dimensional_law():
+    result = gait('table', '--subject', REPO / 'config/subjects/tall_subject.yaml',
+                  '--a-y-law', 'dimensional')
+    assert result.returncode == 0, result.stderr
+    assert 'tall_subject_example' in result.stdout and 'dimensional' in result.stdout
+    rows = [line for line in result.stdout.splitlines() if line.startswith('     ')]
+    assert len(rows) == 5
+
+
+def test_bad_subject_file_is_one_clear_line(tmp_path, write_subject, subject):
+    path = write_subject(dict(subject.as_dict(), body_height=2))
+    result = gait('table', '--subject', path)
+    assert result.returncode == 2
+    assert 'Traceback' not in result.stderr
+    assert 'subject.body_height: expected a float (write 2.0, not 2)' in result.stderr
+
+
+def test_bad_speeds_name_the_item():
+    result = gait('table', '--speeds', '1.0,fast')
+    assert result.returncode == 2 and "--speeds: 'fast' is not a number" in result.stderr
+
+
+def read_csv(path):
+    with open(path) as stream:
+        rows = list(csv.DictReader(stream))
+    return rows
+
+
+def test_generate_constant_speed(tmp_path):
+    out = tmp_path / 'walk.csv'
+    result = gait('generate', '--speed', '1.2', '--duration', '8', '--rate', '200', '--out', out)
+    assert result.returncode == 0, result.stderr
+    rows = read_csv(out)
+    assert list(rows[0]) == ['t', 'com_x', 'com_y', 'com_z', 'com_vx', 'com_vy', 'com_vz',
+                             'left_x', 'left_y', 'left_z', 'left_pitch', 'right_x', 'right_y',
+                             'right_z', 'right_pitch', 'phase', 'speed']
+    assert len(rows) == 1601
+    x = np.array([float(r['com_x']) for r in rows])
+    vx = np.array([float(r['com_vx']) for r in rows])
+    assert np.diff(x).min() >= -1e-9 and np.abs(np.diff(x)).max() < 1.3 / 200
+    assert vx[-1] == pytest.approx(1.2, abs=1e-6)      # reached the commanded speed
+    assert {r['phase'] for r in rows} >= {'double_support', 'left_support', 'right_support'}
+
+
+def test_generate_profile_with_stop(tmp_path):
+    profile = tmp_path / 'profile.csv'
+    profile.write_text('t,speed\n0.0,0.6\n3.0,1.6\n9.0,0.6\n13.0,0.0\n20.0,0.0\n')
+    out = tmp_path / 'profile_out.csv'
+    result = gait('generate', '--profile', profile, '--out', out)
+    assert result.returncode == 0, result.stderr
+    rows = read_csv(out)
+    assert rows[-1]['phase'] == 'standing'
+    assert float(rows[-1]['com_vx']) == 0.0
+    assert max(float(r['speed']) for r in rows) == pytest.approx(1.6)
+    columns = {k: np.array([float(r[k]) for r in rows]) for k in ('com_z', 'left_z', 'right_x')}
+    assert np.abs(np.diff(columns['com_z'])).max() < 0.005      # no jumps at 100 Hz
+    assert np.abs(np.diff(columns['left_z'])).max() < 0.02
+
+
+def test_generate_clamped_command_is_reported(tmp_path):
+    out = tmp_path / 'fast.csv'
+    result = gait('generate', '--speed', '2.2', '--duration', '2', '--out', out)
+    assert result.returncode == 0
+    assert 'clamped' in result.stderr and '2.2' in result.stderr
+
+
+@pytest.mark.parametrize('content, message', [
+    ('t,speed\n0.0,1.0\nx,1.0\n', 'profile.csv:3: `t,speed` must be numbers'),
+    ('t,speed\n1.0,1.0\n0.5,1.0\n', 'profile.csv:3: t = 0.5 goes back in time'),
+    ('0.0,-1.0\n', "profile.csv:1: speed = '-1.0'"),
+    ('0.0,1.0,3\n', 'expected two fields'),
+    ('t,speed\n', 'no `t,speed` rows'),
+])
+def test_generate_bad_profile(tmp_path, content, message):
+    profile = tmp_path / 'profile.csv'
+    profile.write_text(content)
+    result = gait('generate', '--profile', profile, '--out', tmp_path / 'o.csv')
+    assert result.returncode == 2 and 'Traceback' not in result.stderr
+    assert message in result.stderr
+
+
+def test_generate_needs_speed_or_profile(tmp_path):
+    result = gait('generate', '--out', tmp_path / 'o.csv')
+    assert result.returncode == 2 and '--speed V --duration S, or --profile FILE' in result.stderr
+
+
+def test_generate_unwritable_output(tmp_path):
+    result = gait('generate', '--speed', '1.0', '--duration', '1',
+                  '--out', tmp_path / 'missing' / 'o.csv')
+    assert result.returncode == 2 and '--out: cannot write' in result.stderr
+
+
+def test_plot_writes_pngs(tmp_path):
+    result = gait('plot', '--speeds', '0.6,1.4,2.2', '--out', tmp_path / 'figures')
+    assert result.returncode == 0, result.stderr
+    paths = result.stdout.split()
+    assert len(paths) == 3
+    for path in paths:
+        data = open(path, 'rb').read()
+        assert data[:8] == b'\x89PNG\r\n\x1a\n' and len(data) > 20000

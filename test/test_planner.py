@@ -1,0 +1,218 @@
+"""The step planner: continuity at every boundary, start and stop, symmetry, commands."""
+
+import math
+
+import numpy as np
+import pytest
+
+from saddle_planner.model import PlannedStep, PlannerOptions, Standing, StepPlanner
+from saddle_planner.model.offline import sample_steps, steady_steps
+from saddle_planner.model.step import (CHANNELS, COM_VX, COM_VY, COM_VZ, COM_X, COM_Y, COM_Z,
+                                       DOUBLE_SUPPORT, LEFT_PITCH, LEFT_SUPPORT, LEFT_X, LEFT_Y,
+                                       LEFT_Z, RIGHT_PITCH, RIGHT_SUPPORT, RIGHT_X, RIGHT_Y,
+                                       RIGHT_Z, STANDING)
+
+POSITIONS = [COM_X, COM_Y, COM_Z, LEFT_X, LEFT_Y, LEFT_Z, LEFT_PITCH,
+             RIGHT_X, RIGHT_Y, RIGHT_Z, RIGHT_PITCH]
+FEET = [LEFT_X, LEFT_Y, LEFT_Z, LEFT_PITCH, RIGHT_X, RIGHT_Y, RIGHT_Z, RIGHT_PITCH]
+
+
+def drive(subject, commands, until, options=PlannerOptions(), tick=0.01):
+    """Run a planner through (t, speed) commands; return the distinct steps and the planner."""
+    planner = StepPlanner(subject, options)
+    pending = sorted(commands)
+    seen = []
+    for t in np.arange(0.0, until, tick):
+        while pending and pending[0][0] <= t:
+            planner.command(pending.pop(0)[1])
+        planner.sample(float(t))
+        if not seen or seen[-1] is not planner.current:
+            seen.append(planner.current)
+    return [item for item in seen if isinstance(item, PlannedStep)], seen, planner
+
+
+def boundary_jumps(steps):
+    """Largest jump of each channel across every boundary between consecutive steps."""
+    worst = np.zeros(len(CHANNELS))
+    for before, after in zip(steps, steps[1:]):
+        end, _ = before.step.evaluate([before.step.duration])
+        start, _ = after.step.evaluate([0.0])
+        worst = np.maximum(worst, np.abs(end[0] - start[0]))
+    return worst
+
+
+def foot_velocity_jumps(step, h=1e-6):
+    """Jump of foot velocity across toe-off, heel strike and a step's ends (one-sided rates)."""
+    events = [step.toe_off_time, step.heel_strike_time]
+    worst = 0.0
+    for t in events:
+        values, _ = step.evaluate([t - h, t, t + h])
+        left_rate = (values[1] - values[0]) / h
+        right_rate = (values[2] - values[1]) / h
+        worst = max(worst, np.abs(left_rate[FEET] - right_rate[FEET]).max())
+    return worst
+
+
+def assert_continuous(steps):
+    jumps = boundary_jumps(steps)
+    assert jumps[POSITIONS].max() < 1e-9, dict(zip(CHANNELS, jumps))
+    assert jumps[[COM_VX, COM_VY, COM_VZ]].max() < 1e-9, dict(zip(CHANNELS, jumps))
+
+
+def foot_rate_across_boundaries(steps, h=1e-6):
+    worst = 0.0
+    for before, after in zip(steps, steps[1:]):
+        a, _ = before.step.evaluate([before.step.duration - h, before.step.duration])
+        b, _ = after.step.evaluate([0.0, h])
+        worst = max(worst, np.abs((a[1] - a[0]) / h - (b[1] - b[0]) / h)[FEET].max())
+    return worst
+
+
+def test_constant_speed_is_continuous_and_periodic(subject):
+    steps = steady_steps(subject, 1.4, 6)
+    planned = [PlannedStep(step, 1000.0) for step in steps]
+    assert_continuous(planned)
+    stride = steps[0].duration * 2
+    times = np.linspace(0.0, stride, 101)
+    first, phase_a = sample_steps(steps, times)
+    second, phase_b = sample_steps(steps, times + stride)
+    shift = np.zeros(len(CHANNELS))
+    shift[[COM_X, LEFT_X, RIGHT_X]] = 2 * steps[0].travel
+    assert np.abs(second - first - shift).max() < 1e-9
+    assert (phase_a == phase_b).all()
+
+
+def test_left_right_symmetry(subject):
+    steps = steady_steps(subject, 1.2, 4)
+    half = steps[0].duration
+    times = np.linspace(0.0, half, 80)
+    left_step, phase_l = sample_steps(steps, times)
+    right_step, phase_r = sample_steps(steps, times + half)
+    # The right-support step is the left-support step mirrored in y and moved one step ahead.
+    assert right_step[:, COM_Y] == pytest.approx(-left_step[:, COM_Y], abs=1e-12)
+    assert right_step[:, COM_Z] == pytest.approx(left_step[:, COM_Z], abs=1e-12)
+    assert right_step[:, RIGHT_X] - half * 1.2 == pytest.approx(left_step[:, LEFT_X], abs=1e-9)
+    assert right_step[:, RIGHT_Y] == pytest.approx(-left_step[:, LEFT_Y], abs=1e-12)
+    assert right_step[:, RIGHT_PITCH] == pytest.approx(left_step[:, LEFT_PITCH], abs=1e-12)
+    assert right_step[:, LEFT_Z] == pytest.approx(left_step[:, RIGHT_Z], abs=1e-12)
+    swap = {LEFT_SUPPORT: RIGHT_SUPPORT, RIGHT_SUPPORT: LEFT_SUPPORT,
+            DOUBLE_SUPPORT: DOUBLE_SUPPORT}
+    assert [swap[p] for p in phase_l] == list(phase_r)
+
+
+def test_speed_profile_up_and_down_is_continuous(subject):
+    commands = [(0.0, 0.6), (3.0, 2.2), (12.0, 0.6)]
+    steps, _, planner = drive(subject, commands, 22.0)
+    assert_continuous(steps)
+    speeds = [p.step.after.speed for p in steps]
+    assert max(speeds) == pytest.approx(planner.max_speed)       # 2.2 clamped to feasible
+    changes = np.abs(np.diff(speeds))
+    assert changes.max() <= planner.options.max_speed_change_per_step + 1e-12
+    assert max(foot_velocity_jumps(p.step) for p in steps) < 1e-3
+    assert foot_rate_across_boundaries(steps) < 1e-3
+
+
+def test_start_and_stop_are_continuous_and_end_standing(subject):
+    commands = [(0.5, 1.0), (6.0, 0.0)]
+    steps, seen, planner = drive(subject, commands, 12.0)
+    assert steps[0].step.kind == 'start' and steps[-1].step.kind == 'stop'
+    assert isinstance(seen[0], Standing) and isinstance(seen[-1], Standing)
+    assert_continuous(steps)
+    assert max(foot_velocity_jumps(p.step) for p in steps) < 1e-3
+    # Standing before: the start step begins from the standing pose, at rest.
+    first, _ = steps[0].step.evaluate([0.0])
+    rest = POSITIONS + [COM_VX, COM_VY, COM_VZ]
+    assert first[0][rest] == pytest.approx(seen[0].row[rest], abs=1e-12)
+    # Standing after: the stop step ends in the standing pose, at rest, feet side by side.
+    last, phase = steps[-1].step.evaluate([steps[-1].step.duration])
+    row, code = seen[-1].lookup(100.0)
+    assert code == STANDING
+    assert last[0][POSITIONS] == pytest.approx(row[POSITIONS], abs=1e-9)
+    assert row[[COM_VX, COM_VY, COM_VZ]] == pytest.approx([0.0, 0.0, 0.0])
+    assert last[0][[COM_VX, COM_VY, COM_VZ]] == pytest.approx([0.0, 0.0, 0.0], abs=1e-12)
+    assert row[LEFT_X] == row[RIGHT_X] == pytest.approx(row[COM_X])
+    assert row[COM_Y] == pytest.approx((row[LEFT_Y] + row[RIGHT_Y]) / 2)
+    assert planner.sample(50.0)[1] == STANDING
+
+
+def test_restart_after_a_stop(subject):
+    steps, seen, _ = drive(subject, [(0.0, 0.8), (4.0, 0.0), (9.0, 1.2), (14.0, 0.0)], 20.0)
+    kinds = [p.step.kind for p in steps]
+    assert kinds.count('start') == 2 and kinds.count('stop') == 2
+    assert_continuous(steps)
+
+
+def test_command_takes_effect_at_the_next_boundary(subject):
+    planner = StepPlanner(subject)
+    planner.command(1.0)
+    planner.sample(0.0)
+    step = planner.current
+    planner.command(1.2)
+    planner.sample(step.end_time - 1e-6)
+    assert planner.current is step                     # unchanged within the step
+    planner.sample(step.end_time)
+    assert planner.current is not step
+    launched = step.step.after.speed            # a start step launches at the minimum speed
+    assert launched == pytest.approx(planner.min_speed)
+    assert planner.current.step.after.speed == pytest.approx(min(launched + 0.4, 1.2))
+
+
+def test_feet_land_at_half_the_step_width_and_swing_clears_the_ground(subject):
+    steps = steady_steps(subject, 1.4, 3)
+    width = subject.step_width(1.4)
+    times = np.linspace(0.0, 3 * steps[0].duration, 3000)
+    values, phase = sample_steps(steps, times)
+    assert np.abs(values[:, LEFT_Y]) == pytest.approx(width / 2)
+    assert np.abs(values[:, RIGHT_Y]) == pytest.approx(width / 2)
+    left_swing = phase == RIGHT_SUPPORT
+    assert values[left_swing, LEFT_Z].max() == pytest.approx(subject.swing_clearance, abs=1e-4)
+    assert values[:, LEFT_Z].min() >= -1e-12
+    # Feet never move backwards.
+    assert np.diff(values[:, LEFT_X]).min() > -1e-9
+    assert np.diff(values[:, RIGHT_X]).min() > -1e-9
+
+
+def test_com_advances_at_the_commanded_speed(subject):
+    steps = steady_steps(subject, 1.3, 4)
+    values, _ = sample_steps(steps, np.linspace(0.0, 4 * steps[0].duration, 500))
+    duration = 4 * steps[0].duration
+    assert (values[-1, COM_X] - values[0, COM_X]) / duration == pytest.approx(1.3)
+
+
+def test_commands_are_clamped_or_rejected_with_reasons(subject):
+    planner = StepPlanner(subject)
+    low, high = planner.min_speed, planner.max_speed
+    result = planner.command(2.2)
+    assert result.status == 'clamped' and result.applied == pytest.approx(high)
+    assert 'above the maximum' in result.reason and '2.2' in result.reason
+    result = planner.command(0.3)
+    assert result.status == 'clamped' and result.applied == pytest.approx(low)
+    for bad in (math.nan, math.inf, -1.0):
+        result = planner.command(bad)
+        assert result.status == 'rejected'
+        assert repr(bad) in result.reason and result.applied == pytest.approx(low)
+    assert planner.command(0.0).status == 'accepted'
+    assert planner.command('fast').status == 'rejected'
+
+
+def test_speed_limits_outside_the_feasible_range_are_noted(subject):
+    planner = StepPlanner(subject, PlannerOptions(min_speed=0.3, max_speed=2.5))
+    assert planner.min_speed == pytest.approx(planner.feasible.low)
+    assert planner.max_speed == pytest.approx(planner.feasible.high)
+    assert len(planner.limit_notes) == 2 and 'raised' in planner.limit_notes[0]
+
+
+def test_bad_planner_options_name_the_option():
+    with pytest.raises(ValueError, match=r'max_speed_change_per_step: 0\.0'):
+        PlannerOptions(max_speed_change_per_step=0.0)
+    with pytest.raises(ValueError, match=r'min_speed: -1\.0'):
+        PlannerOptions(min_speed=-1.0)
+
+
+def test_lookup_matches_exact_evaluation(subject):
+    steps = steady_steps(subject, 1.1, 1)
+    planned = PlannedStep(steps[0], 1000.0)
+    for t in np.linspace(0.0, steps[0].duration, 37):
+        row, _ = planned.lookup(t)
+        exact, _ = steps[0].evaluate([t])
+        assert np.abs(row - exact[0]).max() < 2e-5
