@@ -6,6 +6,7 @@ next step boundary (at once when standing). Each step is planned once, vectorise
 grid; a sample is a linear lookup into that grid, cheap enough for a 1 kHz control loop.
 """
 
+from collections import OrderedDict
 from dataclasses import dataclass, field
 import math
 
@@ -62,23 +63,54 @@ class CommandResult:
 
 
 class PlannedStep:
-    """A step sampled on a grid, with a constant-time lookup."""
+    """
+    A step sampled on a grid, with a constant-time lookup.
+
+    The grid is planned relative to the support foot and cached: at constant speed every step is
+    the one before it moved forward, so after the first two steps planning is a cache hit plus a
+    shift of the x channels.
+    """
+
+    _grids = OrderedDict()
+    _grid_cache_size = 64
 
     def __init__(self, step: Step, sample_rate: float):
         self.step = step
         self.start_time = step.start.time
         self.end_time = step.start.time + step.duration
         self.rate = sample_rate
+        self.times, relative, self.phase, self._slopes = self._grid(step, sample_rate)
+        values = relative.copy()
+        for column in (COM_X, LEFT_X, RIGHT_X):
+            values[:, column] += step.start.support_x
+        self.values = values
+        self._last = len(self.times) - 2
+
+    @classmethod
+    def _grid(cls, step, sample_rate):
+        start = step.start
+        key = (step.subject, step.before, step.after, start.support_side, start.support_y,
+               start.other_y, sample_rate)
+        grid = cls._grids.get(key)
+        if grid is not None:
+            cls._grids.move_to_end(key)
+            return grid
         count = int(math.floor(step.duration * sample_rate)) + 1
         times = np.arange(count) / sample_rate
         if times[-1] < step.duration - 1e-9:
             times = np.append(times, step.duration)
         else:
             times[-1] = step.duration
-        self.times = times
-        self.values, self.phase = step.evaluate(times)
-        self._slopes = np.diff(self.values, axis=0) / np.diff(times)[:, None]
-        self._last = len(times) - 2
+        values, phase = step.evaluate(times)
+        for column in (COM_X, LEFT_X, RIGHT_X):
+            values[:, column] -= start.support_x
+        slopes = np.diff(values, axis=0) / np.diff(times)[:, None]
+        for array in (times, values, phase, slopes):
+            array.flags.writeable = False
+        grid = cls._grids[key] = (times, values, phase, slopes)
+        if len(cls._grids) > cls._grid_cache_size:
+            cls._grids.popitem(last=False)
+        return grid
 
     def lookup(self, t: float):
         """Return the interpolated channels (a 16-vector) and phase code at world time `t`."""
