@@ -27,6 +27,8 @@ setup(
     entry_points={
         'console_scripts': [
             'gait = saddle_planner.cli.gait:main',
+            'planner = saddle_planner.node.main:main',
+            'speed_profile = saddle_planner.node.speed_profile:main',
         ],
     },
 )

@@ -9,6 +9,11 @@ import pytest
 REPO = pathlib.Path(__file__).resolve().parents[1]
 SHARED = REPO.parent / 'shared'
 sys.path.insert(0, str(REPO))
+sys.path.insert(0, str(REPO / 'test'))
+# Each test run gets its own DDS domain on this host only (scripts/test sets them too); the node
+# processes the tests start inherit these.
+os.environ.setdefault('ROS_DOMAIN_ID', str(os.getpid() % 90 + 1))
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
 from saddle_planner.model import SubjectParameters  # noqa: E402
 

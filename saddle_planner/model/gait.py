@@ -271,7 +271,7 @@ def gait_feasibility(subject, speed, options=GaitOptions()):
     limit = (1.0 - options.acceleration_margin) * GRAVITY
     if gait.max_downward_acceleration > limit:
         return (f'speed {speed:.3f} m/s: downward CoM acceleration '
-                f'{gait.max_downward_acceleration:.2f} m/s^2 exceeds {limit:.2f} m/s^2 '
+                f'{gait.max_downward_acceleration:.3f} m/s^2 exceeds {limit:.3f} m/s^2 '
                 f'((1 - {options.acceleration_margin}) g)')
     return None
 

@@ -7,7 +7,7 @@ grid; a sample is a linear lookup into that grid, cheap enough for a 1 kHz contr
 """
 
 from collections import OrderedDict
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 import math
 
 import numpy as np
@@ -170,6 +170,22 @@ class StepPlanner:
                          f'{self.feasible.reason_high}')
         new_low, new_high = min(max(want_low, low), high), max(min(want_high, high), low)
         return new_low, max(new_high, new_low), notes
+
+    def set_limits(self, min_speed=None, max_speed=None, max_speed_change_per_step=None):
+        """Change the speed limits: the target is re-clamped, the next step obeys them."""
+        options = replace(self.options, min_speed=min_speed, max_speed=max_speed,
+                          max_speed_change_per_step=(max_speed_change_per_step or
+                                                     self.options.max_speed_change_per_step))
+        previous = (self.options, self.min_speed, self.max_speed, self.limit_notes)
+        self.options = options
+        try:
+            self.min_speed, self.max_speed, self.limit_notes = self._speed_limits()
+        except ValueError:
+            self.options, self.min_speed, self.max_speed, self.limit_notes = previous
+            raise
+        if self.target_speed > 0.0:
+            self.command(self.target_speed)
+        return self.limit_notes
 
     # ---- commands --------------------------------------------------------------------
     def command(self, speed) -> CommandResult:

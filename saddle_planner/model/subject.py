@@ -139,7 +139,7 @@ class SubjectParameters:
 
 
 # Allowed open/closed ranges of each numeric parameter: (low, high, what is allowed).
-_RANGES = {
+RANGES = {
     'body_height': (0.5, 2.5, 'a body height in metres, 0.5 < h <= 2.5'),
     'foot_cor_distance': (0.0, 0.2, 'a length in metres, 0 < d <= 0.2'),
     'pendulum_length_ratio': (0.0, 1.0, 'a fraction of body height, 0 < ratio < 1'),
@@ -174,7 +174,7 @@ def _check_types(subject: SubjectParameters) -> None:
 
 
 def _check_ranges(subject: SubjectParameters) -> None:
-    for name, (low, high, allowed) in _RANGES.items():
+    for name, (low, high, allowed) in RANGES.items():
         value = getattr(subject, name)
         if not low < value <= high:
             raise SubjectError(f'{name}: {value!r} is out of range; allowed: {allowed}')

@@ -1,0 +1,187 @@
+#!/usr/bin/env python3
+"""
+Benchmark the planner node's setpoint stream against baselines measured in the same run.
+
+For each rate: the planner node (each executor) and, as baselines, a bare rclpy timer publishing
+the same three PoseStamped and this VM's floor (a plain Python sleep loop, no ROS). A subscriber
+in another process records the com_setpoint stamps. Figures: achieved rate, period error
+p50/p99/max, late ticks (a gap of more than two periods: one period late), CPU per tick.
+Goal (issue 3): 1000 Hz with <= 0.1 % late ticks and CPU per tick <= 1.5x the bare timer.
+Run: .venv/bin/python bench/bench_node.py [--seconds 30] [--rates 500,1000]
+"""
+
+import argparse
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+REPO = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..')
+TICKS = os.sysconf('SC_CLK_TCK')
+
+BARE = r'''
+import math, sys, time, rclpy
+from geometry_msgs.msg import PoseStamped
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy
+rclpy.init()
+node = Node('bare_timer', namespace=sys.argv[2])
+qos = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
+pubs = [node.create_publisher(PoseStamped, n, qos)
+        for n in ('com_setpoint', 'left_foot_setpoint', 'right_foot_setpoint')]
+msgs = [PoseStamped() for _ in pubs]
+def tick():
+    stamp = node.get_clock().now().to_msg()
+    for pub, msg in zip(pubs, msgs):
+        msg.header.stamp = stamp
+        msg.pose.position.x += 0.001
+        msg.pose.orientation.y, msg.pose.orientation.w = math.sin(0.1), math.cos(0.1)
+        pub.publish(msg)
+node.create_timer(1.0 / float(sys.argv[1]), tick)
+executor = SingleThreadedExecutor()
+executor.add_node(node)
+try:
+    while rclpy.ok():
+        executor.spin_once(timeout_sec=0.2)
+except KeyboardInterrupt:
+    pass
+'''
+
+FLOOR = r'''
+import json, sys, time
+period, seconds = 1.0 / float(sys.argv[1]), float(sys.argv[2])
+stamps, deadline, end = [], time.monotonic(), time.monotonic() + seconds
+while time.monotonic() < end:
+    wait = deadline - time.monotonic()
+    if wait > 0:
+        time.sleep(wait)
+    stamps.append(time.monotonic())
+    deadline += period
+json.dump(stamps, open(sys.argv[3], 'w'))
+'''
+
+SUBSCRIBER = r'''
+import json, sys, time, rclpy
+from geometry_msgs.msg import PoseStamped
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy
+rclpy.init()
+node = Node('bench_subscriber', namespace=sys.argv[1])
+stamps = []
+qos = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST,
+                 reliability=ReliabilityPolicy.RELIABLE)
+node.create_subscription(PoseStamped, 'com_setpoint', lambda m: stamps.append(
+    m.header.stamp.sec + m.header.stamp.nanosec * 1e-9), qos)
+executor = SingleThreadedExecutor()
+executor.add_node(node)
+end = None
+while rclpy.ok():
+    executor.spin_once(timeout_sec=0.05)
+    if stamps and end is None:
+        end = time.monotonic() + float(sys.argv[2]) + 1.0   # count after the first message
+        first = len(stamps)
+    if end is not None and time.monotonic() > end:
+        break
+json.dump(stamps[first:], open(sys.argv[3], 'w'))
+'''
+
+
+def cpu_seconds(pid):
+    with open(f'/proc/{pid}/stat') as stream:
+        fields = stream.read().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / TICKS
+
+
+def figures(stamps, rate, seconds):
+    stamps = np.asarray(stamps)
+    period = 1.0 / rate
+    gaps = np.diff(stamps)
+    error = np.abs(gaps - period)
+    return {
+        'rate': (len(stamps) - 1) / (stamps[-1] - stamps[0]),
+        'p50_ms': float(np.percentile(error, 50) * 1e3),
+        'p99_ms': float(np.percentile(error, 99) * 1e3),
+        'max_ms': float(error.max() * 1e3),
+        'late': int((gaps > 2 * period).sum()),
+        'late_pct': float(100.0 * (gaps > 2 * period).sum() / max(len(gaps), 1)),
+        'ticks': len(stamps),
+    }
+
+
+def run_publisher(command, namespace, rate, seconds, env, workdir):
+    out = os.path.join(workdir, 'stamps.json')
+    publisher = subprocess.Popen(command, env=env, cwd=workdir, stdout=subprocess.DEVNULL,
+                                 stderr=subprocess.DEVNULL, start_new_session=True)
+    subscriber = subprocess.Popen([sys.executable, '-c', SUBSCRIBER, namespace, str(seconds),
+                                   out], env=env, cwd=workdir)
+    time.sleep(3.0)                                  # start-up and discovery
+    cpu_start, wall_start = cpu_seconds(publisher.pid), time.monotonic()
+    subscriber.wait(timeout=seconds + 60)
+    cpu = cpu_seconds(publisher.pid) - cpu_start
+    wall = time.monotonic() - wall_start
+    publisher.send_signal(signal.SIGINT)
+    try:
+        publisher.wait(10)
+    except subprocess.TimeoutExpired:
+        os.killpg(publisher.pid, signal.SIGKILL)
+    result = figures(json.load(open(out)), rate, seconds)
+    result['cpu_pct'] = 100.0 * cpu / wall
+    result['cpu_us_per_tick'] = 1e6 * cpu / (wall * rate)
+    return result
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
+    parser.add_argument('--seconds', type=float, default=30.0)
+    parser.add_argument('--rates', default='500,1000')
+    parser.add_argument('--executors', default='events,single_threaded')
+    args = parser.parse_args()
+    env = dict(os.environ, ROS_DOMAIN_ID=os.environ.get('ROS_DOMAIN_ID', '97'),
+               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               PYTHONPATH=REPO + os.pathsep + os.environ.get('PYTHONPATH', ''))
+    print(f'machine: {os.cpu_count()} cores, {os.uname().release}, Python '
+          f'{sys.version.split()[0]}; {args.seconds:g} s per run')
+    header = (f'{"what":34} {"rate":>8} {"err p50":>8} {"p99":>7} {"max":>7} {"late":>6} '
+              f'{"late %":>7} {"CPU %":>6} {"us/tick":>8}')
+    results = {}
+    with tempfile.TemporaryDirectory() as workdir:
+        for rate in [float(r) for r in args.rates.split(',')]:
+            print(f'\n{rate:g} Hz\n{header}')
+            floor_out = os.path.join(workdir, 'floor.json')
+            subprocess.run([sys.executable, '-c', FLOOR, str(rate), str(args.seconds),
+                            floor_out], check=True)
+            rows = {'floor: python sleep loop, no ROS': dict(
+                figures(json.load(open(floor_out)), rate, args.seconds), cpu_pct=float('nan'),
+                cpu_us_per_tick=float('nan'))}
+            rows['baseline: bare rclpy timer, 3 poses'] = run_publisher(
+                [sys.executable, '-c', BARE, str(rate), '/bare'], '/bare', rate, args.seconds,
+                env, workdir)
+            for executor in args.executors.split(','):
+                rows[f'planner node, {executor} executor'] = run_publisher(
+                    [sys.executable, '-m', 'saddle_planner.node.main', '--ros-args',
+                     '-r', '__ns:=/bench', '-p', f'rate_hz:={rate}', '-p',
+                     f'executor:={executor}', '-p', 'initial_speed:=1.2', '-p',
+                     'command_timeout:=0.0'], '/bench', rate, args.seconds, env, workdir)
+            bare = rows['baseline: bare rclpy timer, 3 poses']['cpu_us_per_tick']
+            for name, row in rows.items():
+                print(f'{name:34} {row["rate"]:8.1f} {row["p50_ms"]:8.3f} {row["p99_ms"]:7.3f} '
+                      f'{row["max_ms"]:7.2f} {row["late"]:6d} {row["late_pct"]:7.3f} '
+                      f'{row["cpu_pct"]:6.1f} {row["cpu_us_per_tick"]:8.1f}')
+            for name, row in rows.items():
+                if name.startswith('planner'):
+                    print(f'  {name}: CPU per tick {row["cpu_us_per_tick"] / bare:.2f}x the bare '
+                          f'timer; late {row["late_pct"]:.3f} % vs floor '
+                          f'{rows["floor: python sleep loop, no ROS"]["late_pct"]:.3f} %')
+            results[rate] = rows
+    return results
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,193 @@
+"""
+The node's parameters: one table of specs, their ROS descriptors, and validation.
+
+The table is the single source for declaration, the README's interface table and the check of a
+parameter file before the node starts (so that a typo in a subject file stops the node, naming
+the key, instead of being ignored).
+"""
+
+from dataclasses import dataclass, fields
+import math
+import os
+
+from ..model import GaitOptions, PlannerOptions, SubjectError, SubjectParameters
+from ..model.gait import A_Y_LAWS
+from ..model.subject import load_parameter_file, RANGES as SUBJECT_RANGES
+
+EXECUTORS = ('single_threaded', 'events')
+
+
+@dataclass(frozen=True)
+class Spec:
+    """One parameter: name, default, meaning, whether it may change while running, range."""
+
+    name: str
+    default: object
+    description: str
+    read_only: bool = True
+    low: float = None
+    high: float = None
+    choices: tuple = None
+
+
+def _subject_specs():
+    defaults = SubjectParameters()
+    docs = {f.name: f.name.replace('_', ' ') for f in fields(SubjectParameters)}
+    specs = [Spec('subject.name', defaults.name, 'subject name, for logs and diagnostics')]
+    for name, (low, high, allowed) in SUBJECT_RANGES.items():
+        specs.append(Spec(f'subject.{name}', getattr(defaults, name),
+                          f'{docs[name]}: {allowed} (docs/model.md)', True, low, high))
+    return specs
+
+
+SPECS = _subject_specs() + [
+    Spec('autostart', True, 'configure and activate at start; false: wait for lifecycle '
+         'transitions'),
+    Spec('executor', 'single_threaded', 'single_threaded (default, fewer late ticks here) or '
+         'events (rclpy.experimental.EventsExecutor); docs/performance.md', choices=EXECUTORS),
+    Spec('rate_hz', 500.0, 'setpoint rate (Hz)', True, 1.0, 1000.0),
+    Spec('frame_id', 'odom', 'frame of every setpoint (REP 105 odom: x forward at start)'),
+    Spec('initial_speed', 1.2, 'speed commanded at activation (m/s, 0 = stand); takes '
+         'effect at the next activation', False, 0.0, 2.2),
+    Spec('min_speed', 0.6, 'lowest walking speed (m/s); raised to the feasible range',
+         False, 0.0, 2.2),
+    Spec('max_speed', 2.2, 'highest walking speed (m/s); lowered to the feasible range',
+         False, 0.0, 2.2),
+    Spec('max_speed_change_per_step', 0.4, 'largest speed change from one step to the next '
+         '(m/s)', False, 0.01, 2.0),
+    Spec('command_timeout', 0.5, 'once a command has arrived, stop safely if none arrives for '
+         'this long (s); 0 disables', False, 0.0, 60.0),
+    Spec('max_command_rate', 200.0, 'commands per second accepted; more are dropped and '
+         'counted (Hz)', False, 1.0, 10000.0),
+    Spec('a_y_law', 'paper', 'mediolateral CoM amplitude law: paper or dimensional',
+         choices=A_Y_LAWS),
+    Spec('acceleration_margin', 0.1, 'feasible where downward CoM acceleration stays below '
+         '(1 - margin) g', True, 0.0, 0.9),
+    Spec('cycle_rate_hz', 100.0, 'rate of gait_cycle (Hz)', True, 1.0, 1000.0),
+    Spec('visualization_rate_hz', 5.0, 'rate of planned_path and gait_markers (Hz)', True,
+         0.1, 50.0),
+    Spec('status_period', 0.0, 'print a one-line status this often (s); 0 disables', False,
+         0.0, 60.0),
+]
+SPEC_BY_NAME = {spec.name: spec for spec in SPECS}
+
+
+class ParameterFileError(ValueError):
+    """A parameter file given to the node cannot be used."""
+
+
+def flatten(mapping, prefix=''):
+    """Flatten nested YAML mappings to dotted ROS parameter names."""
+    flat = {}
+    for key, value in mapping.items():
+        name = f'{prefix}{key}'
+        if isinstance(value, dict):
+            flat.update(flatten(value, name + '.'))
+        else:
+            flat[name] = value
+    return flat
+
+
+def check_value(spec, value):
+    """Return None if `value` fits `spec`, else what is wrong with it."""
+    kind = type(spec.default)
+    if kind is float:
+        if isinstance(value, bool) or not isinstance(value, float):
+            hint = f' (write {float(value)!r})' if isinstance(value, int) and not isinstance(
+                value, bool) else ''
+            return f'expected a float{hint}, got {type(value).__name__} {value!r}'
+        if not math.isfinite(value):
+            return f'expected a finite float, got {value!r}'
+        if spec.low is not None and not spec.low <= value <= spec.high:
+            return f'{value!r} is out of range; allowed: {spec.low} to {spec.high}'
+    elif not isinstance(value, kind):
+        return f'expected {kind.__name__}, got {type(value).__name__} {value!r}'
+    if spec.choices is not None and value not in spec.choices:
+        return f'{value!r} is not allowed; allowed: {", ".join(spec.choices)}'
+    return None
+
+
+def parameter_files(argv):
+    """Return the `--params-file` paths among the ROS arguments of `argv`."""
+    files, in_ros = [], False
+    for i, arg in enumerate(argv):
+        if arg == '--ros-args':
+            in_ros = True
+        elif arg == '--':
+            in_ros = False
+        elif in_ros and arg == '--params-file' and i + 1 < len(argv):
+            files.append(argv[i + 1])
+    return files
+
+
+def check_parameter_files(argv):
+    """Validate every `--params-file` in `argv` before rclpy sees it; raise ParameterFileError."""
+    for path in parameter_files(argv):
+        if not os.path.isfile(path):
+            raise ParameterFileError(f'--params-file {path}: no such file')
+        try:
+            parameters = load_parameter_file(path)
+        except SubjectError as error:
+            raise ParameterFileError(str(error)) from None
+        flat = flatten(parameters)
+        for name, value in flat.items():
+            if name.startswith('log.') or name in ('use_sim_time',) or name.startswith('qos_'):
+                continue
+            spec = SPEC_BY_NAME.get(name)
+            if spec is None:
+                raise ParameterFileError(
+                    f'{path}: unknown parameter {name!r} (value {value!r}); allowed: '
+                    f'{", ".join(s.name for s in SPECS)}')
+        if 'subject' in parameters:
+            try:
+                SubjectParameters.from_mapping(parameters['subject'])
+            except SubjectError as error:
+                raise ParameterFileError(f'{path}: {error}') from None
+        for name, value in flat.items():
+            spec = SPEC_BY_NAME.get(name)
+            if spec is not None and not name.startswith('subject.'):
+                problem = check_value(spec, value)
+                if problem:
+                    raise ParameterFileError(f'{path}: parameter {name}: {problem}')
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Everything the node needs, validated, from its parameter values."""
+
+    subject: SubjectParameters
+    planner: PlannerOptions
+    rate_hz: float
+    frame_id: str
+    initial_speed: float
+    command_timeout: float
+    max_command_rate: float
+    cycle_rate_hz: float
+    visualization_rate_hz: float
+    status_period: float
+    executor: str
+
+
+def settings_from(values):
+    """Build Settings from a {name: value} mapping; raise ValueError naming the parameter."""
+    for name, value in values.items():
+        spec = SPEC_BY_NAME.get(name)
+        problem = spec and check_value(spec, value)
+        if problem:
+            raise ValueError(f'parameter {name}: {problem}')
+    subject = SubjectParameters.from_mapping(
+        {name[len('subject.'):]: value for name, value in values.items()
+         if name.startswith('subject.')})
+    if not values['frame_id']:
+        raise ValueError("parameter frame_id: '' is empty; allowed: a frame name like odom")
+    planner = PlannerOptions(
+        gait=GaitOptions(a_y_law=values['a_y_law'],
+                         acceleration_margin=values['acceleration_margin']),
+        min_speed=values['min_speed'] or None, max_speed=values['max_speed'] or None,
+        max_speed_change_per_step=values['max_speed_change_per_step'],
+        sample_rate=1000.0)
+    return Settings(subject, planner, values['rate_hz'], values['frame_id'],
+                    values['initial_speed'], values['command_timeout'],
+                    values['max_command_rate'], values['cycle_rate_hz'],
+                    values['visualization_rate_hz'], values['status_period'],
+                    values['executor'])

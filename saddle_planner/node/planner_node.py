@@ -1,0 +1,485 @@
+"""
+The managed `saddle_planner` node: wires parameters, topics, timers and logging to the core.
+
+The per-tick path only samples the planned step at the clock's current time and fills reused
+messages; a step is planned once, when the tick passes its end. Everything else (diagnostics,
+visualisation, the command timeout, status) runs on a slow housekeeping timer.
+"""
+
+import gc
+import math
+import sys
+import threading
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PoseStamped, Twist
+from nav_msgs.msg import Path
+from rcl_interfaces.msg import (FloatingPointRange, ParameterDescriptor, ParameterType,
+                                SetParametersResult)
+from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos_overriding_options import QoSOverridingOptions
+from std_msgs.msg import Float64, UInt8
+from std_srvs.srv import Trigger
+from visualization_msgs.msg import Marker, MarkerArray
+
+from .parameters import check_value, settings_from, SPEC_BY_NAME, SPECS
+from .ticker import Ticker
+from .. import __version__
+from ..model import PHASE_NAMES, StepPlanner
+from ..model.step import COM_X, COM_Y, COM_Z, LEFT_PITCH, LEFT_X, RIGHT_PITCH, RIGHT_X, SPEED
+
+NODE_NAME = 'saddle_planner'
+SETPOINT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                          reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.VOLATILE)
+LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+COMMAND_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                         reliability=ReliabilityPolicy.RELIABLE)
+HOUSEKEEPING_HZ = 20.0
+#: Longest walk to standing that deactivation waits for (s): from the top speed, several steps.
+STOP_WALK_LIMIT = 10.0
+
+
+def descriptor(spec):
+    """Build the ROS ParameterDescriptor of a Spec."""
+    types = {bool: ParameterType.PARAMETER_BOOL, float: ParameterType.PARAMETER_DOUBLE,
+             str: ParameterType.PARAMETER_STRING}
+    result = ParameterDescriptor(name=spec.name, type=types[type(spec.default)],
+                                 description=spec.description, read_only=spec.read_only)
+    if spec.low is not None:
+        result.floating_point_range = [FloatingPointRange(from_value=float(spec.low),
+                                                          to_value=float(spec.high))]
+    if spec.choices:
+        result.additional_constraints = 'one of: ' + ', '.join(spec.choices)
+    return result
+
+
+class Counters:
+    """What diagnostics report about commands and errors (ticks are the Ticker's)."""
+
+    def __init__(self):
+        self.tick_errors = 0
+        self.rejected = 0
+        self.clamped = 0
+        self.flood_dropped = 0
+        self.timeouts = 0
+
+
+class PlannerNode(LifecycleNode):
+    """Target speed in; CoM and foot PoseStamped setpoints out (see README interface table)."""
+
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
+        for spec in SPECS:
+            self.declare_parameter(spec.name, spec.default, descriptor(spec))
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.settings = None
+        self.planner = None
+        self._entities = []
+        self._ticker = None
+        self._housekeeping_timer = None
+        self._lock = threading.Lock()      # the planner is shared by the tick thread
+        self._counters = Counters()
+        self._warned = {}
+
+    # ---- lifecycle ---------------------------------------------------------------------
+    def parameter_values(self):
+        """Return the current value of every declared parameter, by name."""
+        return {spec.name: self.get_parameter(spec.name).value for spec in SPECS}
+
+    def on_configure(self, state):
+        try:
+            settings = settings_from(self.parameter_values())
+            planner = StepPlanner(settings.subject, settings.planner)
+        except ValueError as error:
+            self.get_logger().error(f'configure failed: {error}')
+            return TransitionCallbackReturn.FAILURE
+        self.settings, self.planner = settings, planner
+        for note in planner.limit_notes:
+            self.get_logger().warning(note)
+        self._create_entities()
+        feasible = planner.feasible
+        self.get_logger().info(
+            f'configured: subject {settings.subject.name}, {settings.rate_hz:g} Hz in '
+            f'{settings.frame_id!r}, speeds {planner.min_speed:.2f}-{planner.max_speed:.2f} m/s '
+            f'(feasible {feasible.low:.2f}-{feasible.high:.2f})')
+        return TransitionCallbackReturn.SUCCESS
+
+    def _create_entities(self):
+        overrides = QoSOverridingOptions.with_default_policies()
+        publisher = self.create_lifecycle_publisher
+        self.com_pub = publisher(PoseStamped, 'com_setpoint', SETPOINT_QOS,
+                                 qos_overriding_options=overrides)
+        self.left_pub = publisher(PoseStamped, 'left_foot_setpoint', SETPOINT_QOS,
+                                  qos_overriding_options=overrides)
+        self.right_pub = publisher(PoseStamped, 'right_foot_setpoint', SETPOINT_QOS,
+                                   qos_overriding_options=overrides)
+        self.phase_pub = publisher(UInt8, 'gait_phase', LATCHED_QOS)
+        self.cycle_pub = publisher(Float64, 'gait_cycle', SETPOINT_QOS)
+        self.path_pub = publisher(Path, 'planned_path', LATCHED_QOS)
+        self.marker_pub = publisher(MarkerArray, 'gait_markers', LATCHED_QOS)
+        self.diagnostics_pub = publisher(DiagnosticArray, '/diagnostics', 10)
+        self._subscriptions = [
+            self.create_subscription(Float64, 'target_speed', self._on_target_speed, COMMAND_QOS),
+            self.create_subscription(Twist, 'cmd_vel', self._on_cmd_vel, COMMAND_QOS)]
+        self._stop_service = self.create_service(Trigger, '~/stop', self._on_stop)
+        frame = self.settings.frame_id
+        self._com_msg, self._left_msg, self._right_msg = (PoseStamped() for _ in range(3))
+        for message in (self._com_msg, self._left_msg, self._right_msg):
+            message.header.frame_id = frame
+            message.pose.orientation.w = 1.0
+        self._phase_msg, self._cycle_msg = UInt8(), Float64()
+
+    def on_activate(self, state):
+        super().on_activate(state)
+        settings = self.settings
+        self._origin_ns = self.get_clock().now().nanoseconds
+        self._cycle_every = max(1, int(round(settings.rate_hz / settings.cycle_rate_hz)))
+        self._last_phase = -1
+        self._row = None
+        self._last_command_ns = None
+        self._timed_out = False
+        self._command_window = (0, 0)
+        self._next_visual_ns = self._next_diagnostics_ns = self._next_status_ns = 0
+        self._period_start_ns = self._origin_ns
+        self._period_counts = (0, 0)
+        self._achieved_rate = 0.0
+        self._period_late = 0
+        if settings.initial_speed > 0.0:
+            self._command(settings.initial_speed, 'initial_speed')
+        gc.collect()
+        gc.freeze()        # no full collections of start-up objects while walking (rclpy notes)
+        self._ticker = Ticker(1.0 / settings.rate_hz, self._tick).start()
+        self._housekeeping_timer = self.create_timer(1.0 / HOUSEKEEPING_HZ, self._housekeeping)
+        self.get_logger().info('active: publishing setpoints')
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_deactivate(self, state):
+        self._walk_to_standing()
+        self._destroy_timers()
+        super().on_deactivate(state)
+        self.get_logger().info('inactive: standing, setpoints stopped')
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_cleanup(self, state):
+        self._destroy_entities()
+        self.planner = self.settings = None
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state):
+        if self._ticker is not None:
+            self._walk_to_standing()
+            self._destroy_timers()
+        self._destroy_entities()
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_error(self, state):
+        self._destroy_timers()
+        self.get_logger().error('error: setpoints stopped')
+        return TransitionCallbackReturn.SUCCESS
+
+    def _walk_to_standing(self):
+        """Stop safely before setpoints stop: command 0, let the tick thread walk to standing."""
+        if self.planner is None or self._ticker is None or not self.planner.walking:
+            return
+        if self.get_parameter('use_sim_time').value:
+            self.get_logger().warning('deactivating while walking on simulated time: the clock '
+                                      'cannot advance here; holding the last setpoint')
+            return
+        with self._lock:
+            self.planner.command(0.0)
+        self.get_logger().info('walking to standing before setpoints stop')
+        deadline = time.monotonic() + STOP_WALK_LIMIT
+        while self.planner.walking and time.monotonic() < deadline and self._ticker.running:
+            time.sleep(0.01)
+        time.sleep(3.0 / self.settings.rate_hz)     # a few standing setpoints out
+
+    def stop_ticking(self):
+        """Stop the tick thread at once (process exit; not a safe stop)."""
+        if self._ticker is not None:
+            self._ticker.stop()
+
+    def _destroy_timers(self):
+        if self._ticker is not None:
+            self._ticker.stop()
+        if self._housekeeping_timer is not None:
+            self.destroy_timer(self._housekeeping_timer)
+        self._ticker = self._housekeeping_timer = None
+
+    def _destroy_entities(self):
+        for name in ('com_pub', 'left_pub', 'right_pub', 'phase_pub', 'cycle_pub', 'path_pub',
+                     'marker_pub', 'diagnostics_pub'):
+            publisher = getattr(self, name, None)
+            if publisher is not None:
+                self.destroy_lifecycle_publisher(publisher)
+                setattr(self, name, None)
+        for subscription in getattr(self, '_subscriptions', []):
+            self.destroy_subscription(subscription)
+        self._subscriptions = []
+        if getattr(self, '_stop_service', None) is not None:
+            self.destroy_service(self._stop_service)
+            self._stop_service = None
+
+    # ---- the per-tick path ---------------------------------------------------------------
+    def _tick(self):
+        try:
+            now = self.get_clock().now()
+            now_ns = now.nanoseconds
+            with self._lock:
+                row, phase = self.planner.sample((now_ns - self._origin_ns) * 1e-9)
+            values = row.tolist()
+            stamp = now.to_msg()
+            com, left, right = self._com_msg, self._left_msg, self._right_msg
+            com.header.stamp = left.header.stamp = right.header.stamp = stamp
+            position = com.pose.position
+            position.x, position.y, position.z = values[COM_X], values[COM_Y], values[COM_Z]
+            for message, first, pitch in ((left, LEFT_X, values[LEFT_PITCH]),
+                                          (right, RIGHT_X, values[RIGHT_PITCH])):
+                position = message.pose.position
+                position.x, position.y, position.z = values[first:first + 3]
+                orientation = message.pose.orientation
+                orientation.y, orientation.w = math.sin(pitch / 2.0), math.cos(pitch / 2.0)
+            self.com_pub.publish(com)
+            self.left_pub.publish(left)
+            self.right_pub.publish(right)
+            if phase != self._last_phase:
+                self._phase_msg.data = phase
+                self.phase_pub.publish(self._phase_msg)
+                self._last_phase = phase
+            if self._ticker.ticks % self._cycle_every == 0:
+                self._cycle_msg.data = values[-1]
+                self.cycle_pub.publish(self._cycle_msg)
+            self._row = values
+        except Exception as error:          # never let a tick kill the node or the thread
+            if not self.context.ok():       # Ctrl-C / SIGTERM: rclpy is shutting down
+                self._ticker.stop()
+                return
+            self._counters.tick_errors += 1
+            self._warn_throttled('tick', f'tick failed: {error!r}')
+
+    # ---- commands ---------------------------------------------------------------------
+    def _on_target_speed(self, msg):
+        self._receive(msg.data, 'target_speed')
+
+    def _on_cmd_vel(self, msg):
+        self._receive(msg.linear.x, 'cmd_vel')
+
+    def _receive(self, value, source):
+        try:
+            if self.planner is None or self._ticker is None:
+                return
+            now_ns = self.get_clock().now().nanoseconds
+            second, count = self._command_window
+            if now_ns // 1_000_000_000 != second:
+                second, count = now_ns // 1_000_000_000, 0
+            count += 1
+            self._command_window = (second, count)
+            if count > self.settings.max_command_rate:
+                self._counters.flood_dropped += 1
+                self._warn_throttled('flood', f'{source}: more than '
+                                     f'{self.settings.max_command_rate:g} commands/s; dropping')
+                return
+            self._last_command_ns = now_ns
+            self._timed_out = False
+            self._command(value, source)
+        except Exception as error:
+            self._warn_throttled('receive', f'{source}: command not handled: {error!r}')
+
+    def _command(self, value, source):
+        with self._lock:
+            result = self.planner.command(value)
+        if result.status == 'rejected':
+            self._counters.rejected += 1
+            self._warn_throttled('rejected', f'{source}: rejected: {result.reason}')
+        elif result.status == 'clamped':
+            self._counters.clamped += 1
+            self._warn_throttled('clamped', f'{source}: {result.reason}')
+        return result
+
+    def _on_stop(self, request, response):
+        if self.planner is None or self._ticker is None:
+            response.success, response.message = False, 'not active'
+            return response
+        with self._lock:
+            self.planner.command(0.0)
+        response.success = True
+        response.message = ('stopping: finishing the current step, then standing'
+                            if self.planner.walking else 'already standing')
+        return response
+
+    # ---- housekeeping -------------------------------------------------------------------
+    def _housekeeping(self):
+        try:
+            now = self.get_clock().now()
+            now_ns = now.nanoseconds
+            timeout = self.settings.command_timeout
+            if (timeout > 0.0 and self._last_command_ns is not None and not self._timed_out
+                    and now_ns - self._last_command_ns > timeout * 1e9):
+                self._timed_out = True
+                self._counters.timeouts += 1
+                with self._lock:
+                    self.planner.command(0.0)
+                self.get_logger().warning(f'no command for {timeout:g} s: stopping safely')
+            if now_ns >= self._next_visual_ns:
+                self._next_visual_ns = now_ns + int(1e9 / self.settings.visualization_rate_hz)
+                self._publish_visuals(now)
+            if now_ns >= self._next_diagnostics_ns:
+                self._next_diagnostics_ns = now_ns + 1_000_000_000
+                self._publish_diagnostics(now)
+            period = self.settings.status_period
+            if period > 0.0 and now_ns >= self._next_status_ns:
+                self._next_status_ns = now_ns + int(period * 1e9)
+                self._print_status()
+        except Exception as error:
+            self._warn_throttled('housekeeping', f'housekeeping failed: {error!r}')
+
+    def _pose_at(self, stamp_ns, row, first, pitch=None):
+        pose = PoseStamped()
+        pose.header.frame_id = self.settings.frame_id
+        pose.header.stamp.sec, pose.header.stamp.nanosec = divmod(int(stamp_ns), 1_000_000_000)
+        pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = (
+            float(row[first]), float(row[first + 1]), float(row[first + 2]))
+        if pitch is not None:
+            pose.pose.orientation.y = math.sin(pitch / 2.0)
+            pose.pose.orientation.w = math.cos(pitch / 2.0)
+        else:
+            pose.pose.orientation.w = 1.0
+        return pose
+
+    def _publish_visuals(self, now):
+        planner = self.planner
+        path = Path()
+        path.header.frame_id = self.settings.frame_id
+        path.header.stamp = now.to_msg()
+        markers = MarkerArray()
+        with self._lock:
+            steps = [planner.current, planner.preview()] if planner.walking else []
+        for planned in steps:
+            if planned is None:
+                continue
+            stride = max(1, len(planned.times) // 25)
+            for tau, row in zip(planned.times[::stride], planned.values[::stride]):
+                stamp = self._origin_ns + (planned.start_time + tau) * 1e9
+                path.poses.append(self._pose_at(stamp, row, COM_X))
+        self.path_pub.publish(path)
+        row = getattr(self, '_row', None)
+        if row is None:
+            return
+        d = self.settings.subject.foot_cor_distance
+        for ident, (first, pitch, colour) in enumerate((
+                (LEFT_X, row[LEFT_PITCH], (0.1, 0.4, 1.0)),
+                (RIGHT_X, row[RIGHT_PITCH], (1.0, 0.3, 0.1)),
+                (COM_X, None, (0.1, 0.8, 0.2)))):
+            marker = Marker()
+            marker.header = path.header
+            marker.ns, marker.id = 'saddle_planner', ident
+            marker.type = Marker.CUBE if pitch is not None else Marker.SPHERE
+            marker.action = Marker.ADD
+            marker.pose = self._pose_at(0, row, first, pitch).pose
+            marker.scale.x, marker.scale.y, marker.scale.z = (
+                (2.0 * d, 0.09, 0.02) if pitch is not None else (0.08, 0.08, 0.08))
+            marker.color.r, marker.color.g, marker.color.b = colour
+            marker.color.a = 0.9
+            markers.markers.append(marker)
+        self.marker_pub.publish(markers)
+
+    def status_values(self):
+        """Return the current gait figures for diagnostics and the status line."""
+        planner, counters = self.planner, self._counters
+        row = getattr(self, '_row', None)
+        phase = PHASE_NAMES[self._last_phase] if self._last_phase >= 0 else 'none'
+        return {
+            'achieved_rate_hz': self._achieved_rate,
+            'late_ticks': self._ticker.late,
+            'late_ticks_last_period': self._period_late,
+            'tick_errors': counters.tick_errors,
+            'rejected_commands': counters.rejected,
+            'clamped_commands': counters.clamped,
+            'flood_dropped_commands': counters.flood_dropped,
+            'command_timeouts': counters.timeouts,
+            'target_speed': planner.target_speed,
+            'step_speed': row[SPEED] if row else 0.0,
+            'step_count': planner.step_count,
+            'phase': phase,
+            'feasible_min_speed': planner.feasible.low,
+            'feasible_max_speed': planner.feasible.high,
+            'min_speed': planner.min_speed,
+            'max_speed': planner.max_speed,
+            'subject': self.settings.subject.name,
+            'a_y_law': self.settings.planner.gait.a_y_law,
+            'rate_hz': self.settings.rate_hz,
+            'version': __version__,
+        }
+
+    def _publish_diagnostics(self, now):
+        counters, ticker = self._counters, self._ticker
+        elapsed = max((now.nanoseconds - self._period_start_ns) * 1e-9, 1e-9)
+        ticks, late = self._period_counts
+        self._achieved_rate = (ticker.ticks - ticks) / elapsed
+        self._period_late = ticker.late - late
+        self._period_counts = (ticker.ticks, ticker.late)
+        values = self.status_values()
+        status = DiagnosticStatus(name=f'{NODE_NAME}: gait', hardware_id=values['subject'])
+        problems = []
+        if values['late_ticks_last_period']:
+            problems.append(f'{values["late_ticks_last_period"]} late ticks')
+        if counters.tick_errors:
+            problems.append(f'{counters.tick_errors} tick errors')
+        if counters.rejected or counters.flood_dropped:
+            problems.append('commands rejected')
+        status.level = DiagnosticStatus.WARN if problems else DiagnosticStatus.OK
+        status.message = '; '.join(problems) or (
+            f'{values["phase"]} at {values["step_speed"]:.2f} m/s')
+        status.values = [KeyValue(key=k, value=f'{v:.4g}' if isinstance(v, float) else str(v))
+                         for k, v in values.items()]
+        array = DiagnosticArray()
+        array.header.stamp = now.to_msg()
+        array.status = [status]
+        self.diagnostics_pub.publish(array)
+        self._period_start_ns = now.nanoseconds
+
+    def _print_status(self):
+        values = self.status_values()
+        line = (f'speed {values["step_speed"]:.2f} m/s (target {values["target_speed"]:.2f}) | '
+                f'steps {values["step_count"]} | {values["phase"]:<14} | '
+                f'{values["achieved_rate_hz"]:7.1f} Hz | late {values["late_ticks"]}')
+        end = '\r' if sys.stdout.isatty() else '\n'
+        print(line, end=end, flush=True)
+
+    def _warn_throttled(self, key, text, period=1.0):
+        now = time.monotonic()
+        if now - self._warned.get(key, -math.inf) >= period:
+            self._warned[key] = now
+            self.get_logger().warning(text)
+
+    # ---- parameters at run time ------------------------------------------------------
+    def _on_set_parameters(self, parameters):
+        limits = {}
+        for parameter in parameters:
+            spec = SPEC_BY_NAME.get(parameter.name)
+            if spec is None:
+                continue
+            problem = check_value(spec, parameter.value)
+            if problem:
+                return SetParametersResult(successful=False,
+                                           reason=f'{parameter.name}: {problem}')
+            if parameter.name in ('min_speed', 'max_speed', 'max_speed_change_per_step'):
+                limits[parameter.name] = parameter.value
+        if limits and self.planner is not None:
+            merged = {name: self.get_parameter(name).value
+                      for name in ('min_speed', 'max_speed', 'max_speed_change_per_step')}
+            merged.update(limits)
+            try:
+                with self._lock:
+                    notes = self.planner.set_limits(merged['min_speed'] or None,
+                                                    merged['max_speed'] or None,
+                                                    merged['max_speed_change_per_step'])
+            except ValueError as error:
+                return SetParametersResult(successful=False, reason=str(error))
+            for note in notes:
+                self.get_logger().warning(note)
+        return SetParametersResult(successful=True)

@@ -1,0 +1,98 @@
+"""
+`speed_profile`: publish `target_speed` from a `t,speed` CSV or a named preset.
+
+A newcomer's way to watch the planner change speed. It republishes the current speed at
+`--rate` Hz (so the planner's command timeout stays quiet) and exits after the last row.
+"""
+
+import argparse
+import sys
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from std_msgs.msg import Float64
+
+from ..model.offline import ProfileError, read_profile
+
+PRESETS = {
+    # ramp up, hold, ramp down, stop
+    'demo': [(0.0, 0.8), (5.0, 1.2), (10.0, 1.6), (16.0, 1.2), (21.0, 0.8), (26.0, 0.0),
+             (31.0, 0.0)],
+    'ramp': [(0.1 * i, 0.6 + 0.01 * i) for i in range(101)]
+    + [(15.0, 1.6)] + [(15.0 + 0.1 * i, 1.6 - 0.01 * i) for i in range(1, 101)]
+    + [(27.0, 0.0), (32.0, 0.0)],
+    'stop': [(0.0, 0.0), (1.0, 0.0)],
+}
+
+
+def speed_at(profile, t):
+    """Return the speed of the last row at or before `t` (the first row's before it)."""
+    speed = profile[0][1]
+    for row_t, row_speed in profile:
+        if row_t > t:
+            break
+        speed = row_speed
+    return speed
+
+
+class SpeedProfile(Node):
+    """Publishes the profile's speed on `target_speed` at a fixed rate."""
+
+    def __init__(self, profile, rate, loop):
+        super().__init__('speed_profile')
+        self.profile, self.loop = profile, loop
+        self.publisher = self.create_publisher(Float64, 'target_speed', 10)
+        self.start_ns = self.get_clock().now().nanoseconds
+        self.finished = False
+        self.message = Float64()
+        self.create_timer(1.0 / rate, self.tick)
+
+    def tick(self):
+        t = (self.get_clock().now().nanoseconds - self.start_ns) * 1e-9
+        end = self.profile[-1][0]
+        if t > end:
+            if not self.loop:
+                self.finished = True
+                return
+            t %= max(end, 1e-3)
+        self.message.data = float(speed_at(self.profile, t))
+        self.publisher.publish(self.message)
+
+
+def main(args=None):
+    """Run `speed_profile`; see --help."""
+    argv = sys.argv if args is None else args
+    parser = argparse.ArgumentParser(prog='speed_profile', description=__doc__.splitlines()[1])
+    source = parser.add_mutually_exclusive_group()
+    source.add_argument('--preset', choices=sorted(PRESETS), default='demo')
+    source.add_argument('--csv', metavar='FILE', help='a `t,speed` CSV (as for gait generate)')
+    parser.add_argument('--rate', type=float, default=20.0, help='publish rate (Hz)')
+    parser.add_argument('--loop', action='store_true', help='start over after the last row')
+    options = parser.parse_args(rclpy.utilities.remove_ros_args(argv)[1:])
+    try:
+        profile = read_profile(options.csv) if options.csv else PRESETS[options.preset]
+    except ProfileError as error:
+        print(f'speed_profile: error: {error}', file=sys.stderr)
+        return 2
+    if not 0.0 < options.rate <= 1000.0:
+        print(f'speed_profile: error: --rate {options.rate}; allowed: 0 < rate <= 1000 Hz',
+              file=sys.stderr)
+        return 2
+    rclpy.init(args=argv)
+    node = None
+    try:
+        node = SpeedProfile(profile, options.rate, options.loop)
+        while rclpy.ok() and not node.finished:
+            rclpy.spin_once(node, timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

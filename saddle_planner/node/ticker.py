@@ -1,0 +1,54 @@
+"""
+A thread that calls a function at absolute deadlines.
+
+rclpy's timers (7.1.5 here) re-arm from the moment they fire, so every period grows by the wake-up
+latency: a 5 ms timer ran at 183 Hz, a 10 ms one at 95 Hz (docs/performance.md). Sleeping to
+absolute deadlines keeps the configured rate; a tick more than one period late is counted and
+the missed deadlines are skipped rather than burst.
+"""
+
+import threading
+import time
+
+
+class Ticker:
+    """Call `function()` every `period` seconds on a daemon thread until stop()."""
+
+    def __init__(self, period, function, name='saddle_planner_tick'):
+        self.period = period
+        self.function = function
+        self.ticks = 0
+        self.late = 0
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name=name, daemon=True)
+
+    def start(self):
+        """Start ticking (the first tick is immediate)."""
+        self._thread.start()
+        return self
+
+    def stop(self, timeout=2.0):
+        """Stop after the tick under way; wait for the thread."""
+        self._stop.set()
+        if self._thread.is_alive() and self._thread is not threading.current_thread():
+            self._thread.join(timeout)
+
+    @property
+    def running(self):
+        """Whether the thread is ticking."""
+        return self._thread.is_alive() and not self._stop.is_set()
+
+    def _run(self):
+        period, stop, sleep, clock = self.period, self._stop, time.sleep, time.monotonic
+        deadline = clock()
+        while not stop.is_set():
+            wait = deadline - clock()
+            if wait > 0.0:
+                sleep(wait)
+            lateness = clock() - deadline
+            if lateness > period:
+                self.late += 1
+                deadline += period * int(lateness / period)
+            self.ticks += 1
+            self.function()
+            deadline += period

@@ -1,0 +1,119 @@
+"""
+Real rclpy in the test process and the planner in its own process, over real DDS.
+
+Each test uses its own namespace, so a process left over from another test cannot be mistaken
+for this one; the domain is the run's own (conftest).
+"""
+
+import itertools
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from conftest import python_env, REPO
+
+_names = itertools.count()
+RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                      reliability=ReliabilityPolicy.RELIABLE)
+LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                     reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def unique_namespace():
+    """Return a namespace no other test of this run uses."""
+    return f'/t{os.getpid()}_{next(_names)}'
+
+
+class Probe:
+    """A test-side node that records messages with their receive times."""
+
+    def __init__(self, namespace):
+        self.namespace = namespace
+        self.node = Node(f'probe_{namespace.strip("/")}', namespace=namespace)
+        self.executor = SingleThreadedExecutor()
+        self.executor.add_node(self.node)
+        self.received = {}
+
+    def topic(self, name):
+        return name if name.startswith('/') else f'{self.namespace}/{name}'
+
+    def subscribe(self, name, kind, qos=RELIABLE):
+        store = self.received.setdefault(name, [])
+        self.node.create_subscription(
+            kind, self.topic(name), lambda msg: store.append((time.monotonic(), msg)), qos)
+        return store
+
+    def publisher(self, name, kind, qos=RELIABLE):
+        return self.node.create_publisher(kind, self.topic(name), qos)
+
+    def spin_for(self, seconds):
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.01)
+
+    def spin_until(self, predicate, timeout=10.0):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if predicate():
+                return True
+            self.executor.spin_once(timeout_sec=0.01)
+        return predicate()
+
+    def call(self, kind, name, request, timeout=15.0):
+        client = self.node.create_client(kind, self.topic(name))
+        assert client.wait_for_service(timeout_sec=10.0), f'no service {self.topic(name)}'
+        future = client.call_async(request)
+        assert self.spin_until(future.done, timeout), f'{name} did not answer'
+        self.node.destroy_client(client)
+        return future.result()
+
+    def close(self):
+        self.executor.shutdown()
+        self.node.destroy_node()
+
+
+class PlannerProcess:
+    """The planner executable in its own process (python -m, as installed by the venv)."""
+
+    def __init__(self, tmp_path, namespace, *ros_args, command=None, cwd=None):
+        self.stdout_path = tmp_path / f'{namespace.strip("/")}.out'
+        self.stderr_path = tmp_path / f'{namespace.strip("/")}.err'
+        command = command or [sys.executable, '-m', 'saddle_planner.node.main']
+        args = command + ['--ros-args', '-r', f'__ns:={namespace}', *ros_args]
+        self.process = subprocess.Popen(
+            args, stdout=open(self.stdout_path, 'w'), stderr=open(self.stderr_path, 'w'),
+            env=python_env(), cwd=cwd or tmp_path, start_new_session=True)
+
+    def output(self):
+        return self.stdout_path.read_text() + self.stderr_path.read_text()
+
+    def wait(self, timeout=20.0):
+        return self.process.wait(timeout)
+
+    def stop(self, sig=signal.SIGINT, timeout=10.0):
+        if self.process.poll() is None:
+            self.process.send_signal(sig)
+            try:
+                self.process.wait(timeout)
+            except subprocess.TimeoutExpired:
+                os.killpg(self.process.pid, signal.SIGKILL)
+                self.process.wait(5.0)
+        return self.process.returncode
+
+
+def ensure_rclpy():
+    """Initialise rclpy once for the test process."""
+    if not rclpy.ok():
+        rclpy.init()
+
+
+__all__ = ['ensure_rclpy', 'LATCHED', 'PlannerProcess', 'Probe', 'RELIABLE', 'REPO',
+           'unique_namespace']
