@@ -59,6 +59,7 @@ def main(args=None):
     finally:
         if node is not None:
             node.stop_ticking()
+            node.close_log()
             node.destroy_node()
         rclpy.try_shutdown()
     return status

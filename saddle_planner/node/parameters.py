@@ -68,6 +68,17 @@ SPECS = _subject_specs() + [
          0.1, 50.0),
     Spec('status_period', 0.0, 'print a one-line status this often (s); 0 disables', False,
          0.0, 60.0),
+    Spec('log.enabled', True, 'log the session to a rosbag2 MCAP bag'),
+    Spec('log.directory', '', 'bag directory (must not exist); empty: '
+         'saddle_planner_<YYYY_MM_DD-HH_MM_SS> in the working directory'),
+    Spec('log.required', True, 'fail configure if the bag cannot be created; false: warn and '
+         'run without logging'),
+    Spec('log.max_bag_size', 0, 'split files at this many bytes; 0: no split', True, 0,
+         2 ** 62),
+    Spec('log.max_bag_duration', 0.0, 'split files after this many seconds; 0: no split', True,
+         0.0, 1e6),
+    Spec('log.flush_period', 0.25, 'flush and rewrite metadata.yaml this often (s): the most '
+         'a crash can lose', True, 0.05, 0.5),
 ]
 SPEC_BY_NAME = {spec.name: spec for spec in SPECS}
 
@@ -91,7 +102,12 @@ def flatten(mapping, prefix=''):
 def check_value(spec, value):
     """Return None if `value` fits `spec`, else what is wrong with it."""
     kind = type(spec.default)
-    if kind is float:
+    if kind is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            return f'expected an integer, got {type(value).__name__} {value!r}'
+        if not spec.low <= value <= spec.high:
+            return f'{value!r} is out of range; allowed: {spec.low} to {spec.high}'
+    elif kind is float:
         if isinstance(value, bool) or not isinstance(value, float):
             hint = f' (write {float(value)!r})' if isinstance(value, int) and not isinstance(
                 value, bool) else ''
@@ -131,7 +147,7 @@ def check_parameter_files(argv):
             raise ParameterFileError(str(error)) from None
         flat = flatten(parameters)
         for name, value in flat.items():
-            if name.startswith('log.') or name in ('use_sim_time',) or name.startswith('qos_'):
+            if name == 'use_sim_time' or name.startswith('qos_overrides.'):
                 continue
             spec = SPEC_BY_NAME.get(name)
             if spec is None:
@@ -166,6 +182,7 @@ class Settings:
     visualization_rate_hz: float
     status_period: float
     executor: str
+    log: dict
 
 
 def settings_from(values):
@@ -190,4 +207,6 @@ def settings_from(values):
                     values['initial_speed'], values['command_timeout'],
                     values['max_command_rate'], values['cycle_rate_hz'],
                     values['visualization_rate_hz'], values['status_period'],
-                    values['executor'])
+                    values['executor'],
+                    {name[4:]: value for name, value in values.items()
+                     if name.startswith('log.')})

@@ -12,11 +12,12 @@ import sys
 import threading
 import time
 
+from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Path
-from rcl_interfaces.msg import (FloatingPointRange, ParameterDescriptor, ParameterType,
-                                SetParametersResult)
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                ParameterType, SetParametersResult)
 from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.qos_overriding_options import QoSOverridingOptions
@@ -25,6 +26,8 @@ from std_srvs.srv import Trigger
 from visualization_msgs.msg import Marker, MarkerArray
 
 from .parameters import check_value, settings_from, SPEC_BY_NAME, SPECS
+from .session_log import SessionLog
+from ..bag.writer import BagError
 from .ticker import Ticker
 from .. import __version__
 from ..model import PHASE_NAMES, StepPlanner
@@ -47,10 +50,12 @@ STOP_WALK_LIMIT = 10.0
 def descriptor(spec):
     """Build the ROS ParameterDescriptor of a Spec."""
     types = {bool: ParameterType.PARAMETER_BOOL, float: ParameterType.PARAMETER_DOUBLE,
-             str: ParameterType.PARAMETER_STRING}
+             str: ParameterType.PARAMETER_STRING, int: ParameterType.PARAMETER_INTEGER}
     result = ParameterDescriptor(name=spec.name, type=types[type(spec.default)],
                                  description=spec.description, read_only=spec.read_only)
-    if spec.low is not None:
+    if isinstance(spec.default, int) and not isinstance(spec.default, bool):
+        result.integer_range = [IntegerRange(from_value=spec.low, to_value=spec.high)]
+    elif spec.low is not None:
         result.floating_point_range = [FloatingPointRange(from_value=float(spec.low),
                                                           to_value=float(spec.high))]
     if spec.choices:
@@ -82,6 +87,7 @@ class PlannerNode(LifecycleNode):
         self._entities = []
         self._ticker = None
         self._housekeeping_timer = None
+        self.log = None
         self._lock = threading.Lock()      # the planner is shared by the tick thread
         self._counters = Counters()
         self._warned = {}
@@ -102,6 +108,18 @@ class PlannerNode(LifecycleNode):
         for note in planner.limit_notes:
             self.get_logger().warning(note)
         self._create_entities()
+        if settings.log['enabled']:
+            try:
+                self.log = SessionLog(settings, self.parameter_values(), self._logged_topics(),
+                                      self.get_fully_qualified_name())
+                self.get_logger().info(f'logging the session to {self.log.directory}')
+            except (BagError, OSError) as error:
+                if settings.log['required']:
+                    self.get_logger().error(f'configure failed: {error}')
+                    self._destroy_entities()
+                    return TransitionCallbackReturn.FAILURE
+                self.get_logger().error(f'NOT LOGGING this session: {error} (log.required is '
+                                        f'false, so the planner runs anyway)')
         feasible = planner.feasible
         self.get_logger().info(
             f'configured: subject {settings.subject.name}, {settings.rate_hz:g} Hz in '
@@ -134,10 +152,29 @@ class PlannerNode(LifecycleNode):
             message.pose.orientation.w = 1.0
         self._phase_msg, self._cycle_msg = UInt8(), Float64()
 
+    def _logged_topics(self):
+        """Topic, type and QoS of everything the bag records (commands as received)."""
+        entries = []
+        for publisher, type_name in (
+                (self.com_pub, 'geometry_msgs/msg/PoseStamped'),
+                (self.left_pub, 'geometry_msgs/msg/PoseStamped'),
+                (self.right_pub, 'geometry_msgs/msg/PoseStamped'),
+                (self.phase_pub, 'std_msgs/msg/UInt8'), (self.cycle_pub, 'std_msgs/msg/Float64'),
+                (self.diagnostics_pub, 'diagnostic_msgs/msg/DiagnosticArray')):
+            entries.append((publisher.topic_name, type_name, publisher.qos_profile))
+        for subscription, type_name in zip(self._subscriptions, ('std_msgs/msg/Float64',
+                                                                 'geometry_msgs/msg/Twist')):
+            entries.append((subscription.topic_name, type_name, COMMAND_QOS))
+        return entries
+
     def on_activate(self, state):
         super().on_activate(state)
         settings = self.settings
         self._origin_ns = self.get_clock().now().nanoseconds
+        if self.log is not None:
+            origin = Time()
+            origin.sec, origin.nanosec = divmod(self._origin_ns, 1_000_000_000)
+            self.log.write(self.log.activation_topic, origin, self._origin_ns)
         self._cycle_every = max(1, int(round(settings.rate_hz / settings.cycle_rate_hz)))
         self._last_phase = -1
         self._row = None
@@ -166,6 +203,7 @@ class PlannerNode(LifecycleNode):
         return TransitionCallbackReturn.SUCCESS
 
     def on_cleanup(self, state):
+        self.close_log()
         self._destroy_entities()
         self.planner = self.settings = None
         return TransitionCallbackReturn.SUCCESS
@@ -174,6 +212,7 @@ class PlannerNode(LifecycleNode):
         if self._ticker is not None:
             self._walk_to_standing()
             self._destroy_timers()
+        self.close_log()
         self._destroy_entities()
         return TransitionCallbackReturn.SUCCESS
 
@@ -190,8 +229,7 @@ class PlannerNode(LifecycleNode):
             self.get_logger().warning('deactivating while walking on simulated time: the clock '
                                       'cannot advance here; holding the last setpoint')
             return
-        with self._lock:
-            self.planner.command(0.0)
+        self._command(0.0, 'deactivate')
         self.get_logger().info('walking to standing before setpoints stop')
         deadline = time.monotonic() + STOP_WALK_LIMIT
         while self.planner.walking and time.monotonic() < deadline and self._ticker.running:
@@ -202,6 +240,20 @@ class PlannerNode(LifecycleNode):
         """Stop the tick thread at once (process exit; not a safe stop)."""
         if self._ticker is not None:
             self._ticker.stop()
+
+    def close_log(self):
+        """Finish the session bag (its index and final metadata), if one is open."""
+        if self.log is not None:
+            self.log.close()
+            writer = self.log.writer
+            text = (f'session log closed: {writer.written} messages in {self.log.directory}'
+                    + (f'; LOGGING FAILED: {writer.error}, {writer.dropped} messages not logged'
+                       if writer.error else ''))
+            if self.context.ok():
+                self.get_logger().info(text)
+            else:                          # after Ctrl-C rosout is gone
+                print(f'[saddle_planner] {text}', file=sys.stderr)
+            self.log = None
 
     def _destroy_timers(self):
         if self._ticker is not None:
@@ -227,9 +279,9 @@ class PlannerNode(LifecycleNode):
     # ---- the per-tick path ---------------------------------------------------------------
     def _tick(self):
         try:
-            now = self.get_clock().now()
-            now_ns = now.nanoseconds
-            with self._lock:
+            with self._lock:      # clock read inside: commands and ticks order by time
+                now = self.get_clock().now()
+                now_ns = now.nanoseconds
                 row, phase = self.planner.sample((now_ns - self._origin_ns) * 1e-9)
             values = row.tolist()
             stamp = now.to_msg()
@@ -246,13 +298,22 @@ class PlannerNode(LifecycleNode):
             self.com_pub.publish(com)
             self.left_pub.publish(left)
             self.right_pub.publish(right)
+            log = self.log
+            if log is not None:
+                log.write(self.com_pub.topic_name, com, now_ns)
+                log.write(self.left_pub.topic_name, left, now_ns)
+                log.write(self.right_pub.topic_name, right, now_ns)
             if phase != self._last_phase:
                 self._phase_msg.data = phase
                 self.phase_pub.publish(self._phase_msg)
                 self._last_phase = phase
+                if log is not None:
+                    log.write(self.phase_pub.topic_name, self._phase_msg, now_ns)
             if self._ticker.ticks % self._cycle_every == 0:
                 self._cycle_msg.data = values[-1]
                 self.cycle_pub.publish(self._cycle_msg)
+                if log is not None:
+                    log.write(self.cycle_pub.topic_name, self._cycle_msg, now_ns)
             self._row = values
         except Exception as error:          # never let a tick kill the node or the thread
             if not self.context.ok():       # Ctrl-C / SIGTERM: rclpy is shutting down
@@ -263,16 +324,20 @@ class PlannerNode(LifecycleNode):
 
     # ---- commands ---------------------------------------------------------------------
     def _on_target_speed(self, msg):
-        self._receive(msg.data, 'target_speed')
+        self._receive(msg, msg.data, 0)
 
     def _on_cmd_vel(self, msg):
-        self._receive(msg.linear.x, 'cmd_vel')
+        self._receive(msg, msg.linear.x, 1)
 
-    def _receive(self, value, source):
+    def _receive(self, msg, value, which):
+        subscription = self._subscriptions[which]
+        source = subscription.topic_name
         try:
+            now_ns = self.get_clock().now().nanoseconds
+            if self.log is not None:
+                self.log.write(source, msg, now_ns)         # as received, bad ones too
             if self.planner is None or self._ticker is None:
                 return
-            now_ns = self.get_clock().now().nanoseconds
             second, count = self._command_window
             if now_ns // 1_000_000_000 != second:
                 second, count = now_ns // 1_000_000_000, 0
@@ -291,7 +356,10 @@ class PlannerNode(LifecycleNode):
 
     def _command(self, value, source):
         with self._lock:
+            now_ns = self.get_clock().now().nanoseconds
             result = self.planner.command(value)
+            if self.log is not None and result.status != 'rejected':
+                self.log.write(self.log.applied_topic, Float64(data=result.applied), now_ns)
         if result.status == 'rejected':
             self._counters.rejected += 1
             self._warn_throttled('rejected', f'{source}: rejected: {result.reason}')
@@ -304,8 +372,7 @@ class PlannerNode(LifecycleNode):
         if self.planner is None or self._ticker is None:
             response.success, response.message = False, 'not active'
             return response
-        with self._lock:
-            self.planner.command(0.0)
+        self._command(0.0, '~/stop')
         response.success = True
         response.message = ('stopping: finishing the current step, then standing'
                             if self.planner.walking else 'already standing')
@@ -321,8 +388,7 @@ class PlannerNode(LifecycleNode):
                     and now_ns - self._last_command_ns > timeout * 1e9):
                 self._timed_out = True
                 self._counters.timeouts += 1
-                with self._lock:
-                    self.planner.command(0.0)
+                self._command(0.0, 'command_timeout')
                 self.get_logger().warning(f'no command for {timeout:g} s: stopping safely')
             if now_ns >= self._next_visual_ns:
                 self._next_visual_ns = now_ns + int(1e9 / self.settings.visualization_rate_hz)
@@ -413,6 +479,10 @@ class PlannerNode(LifecycleNode):
             'a_y_law': self.settings.planner.gait.a_y_law,
             'rate_hz': self.settings.rate_hz,
             'version': __version__,
+            'log_directory': self.log.directory if self.log else 'not logging',
+            'log_messages': self.log.writer.written if self.log else 0,
+            'log_dropped': self.log.writer.dropped if self.log else 0,
+            'log_error': (self.log.writer.error or 'none') if self.log else 'none',
         }
 
     def _publish_diagnostics(self, now):
@@ -431,7 +501,13 @@ class PlannerNode(LifecycleNode):
             problems.append(f'{counters.tick_errors} tick errors')
         if counters.rejected or counters.flood_dropped:
             problems.append('commands rejected')
-        status.level = DiagnosticStatus.WARN if problems else DiagnosticStatus.OK
+        level = DiagnosticStatus.WARN if problems else DiagnosticStatus.OK
+        if self.log is not None and self.log.writer.error:
+            problems.insert(0, f'LOGGING FAILED: {self.log.writer.error}; '
+                               f'{self.log.writer.dropped} messages not logged')
+            level = DiagnosticStatus.ERROR
+            self._warn_throttled('log', problems[0], 10.0)
+        status.level = level
         status.message = '; '.join(problems) or (
             f'{values["phase"]} at {values["step_speed"]:.2f} m/s')
         status.values = [KeyValue(key=k, value=f'{v:.4g}' if isinstance(v, float) else str(v))
@@ -440,6 +516,8 @@ class PlannerNode(LifecycleNode):
         array.header.stamp = now.to_msg()
         array.status = [status]
         self.diagnostics_pub.publish(array)
+        if self.log is not None:
+            self.log.write(self.diagnostics_pub.topic_name, array, now.nanoseconds)
         self._period_start_ns = now.nanoseconds
 
     def _print_status(self):

@@ -1,0 +1,1 @@
+"""rosbag2-compatible MCAP: writing sessions, reading bags (whole, split or torn), replay."""

@@ -1,0 +1,68 @@
+"""The node's session log: which topics go into the bag, with what QoS and metadata."""
+
+import json
+import os
+import time
+
+from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
+from rclpy.serialization import serialize_message
+import yaml
+
+from .. import __version__
+from ..bag.definitions import qos_dict
+from ..bag.writer import BagError, BagWriter, Topic
+
+APPLIED_COMMAND = 'applied_command'    # every speed the planner was given, as it took it
+ACTIVATION = 'activation'              # the plan's time origin at each activation
+
+
+def default_directory(now=None):
+    """Return `saddle_planner_<YYYY_MM_DD-HH_MM_SS>` in the working directory, like rosbag2."""
+    stamp = time.strftime('%Y_%m_%d-%H_%M_%S', time.localtime(now))
+    base = os.path.abspath(f'saddle_planner_{stamp}')
+    path, suffix = base, 1
+    while os.path.exists(path):
+        path, suffix = f'{base}_{suffix}', suffix + 1
+    return path
+
+
+def offered(qos):
+    """Return the rosbag2 QoS record of an rclpy QoSProfile."""
+    return [qos_dict(reliable=qos.reliability == ReliabilityPolicy.RELIABLE,
+                     transient_local=qos.durability == DurabilityPolicy.TRANSIENT_LOCAL,
+                     depth=qos.depth)]
+
+
+class SessionLog:
+    """A BagWriter set up for the planner node's topics."""
+
+    def __init__(self, settings, parameters, entities, node_name):
+        """`entities`: [(topic name, type name, QoSProfile)]; node_name: fully qualified."""
+        options = settings.log
+        directory = options['directory'] or default_directory()
+        self.applied_topic = f'{node_name}/{APPLIED_COMMAND}'
+        self.activation_topic = f'{node_name}/{ACTIVATION}'
+        topics = [Topic(name, type_name, offered(qos)) for name, type_name, qos in entities]
+        topics.append(Topic(self.applied_topic, 'std_msgs/msg/Float64'))
+        topics.append(Topic(self.activation_topic, 'builtin_interfaces/msg/Time'))
+        subject = settings.subject.as_dict()
+        custom = {'saddle_planner.version': __version__,
+                  'saddle_planner.subject': yaml.safe_dump(subject, sort_keys=False),
+                  'saddle_planner.parameters': json.dumps(parameters, sort_keys=True)}
+        record = {'version': __version__, 'subject': subject['name'],
+                  'parameters': json.dumps(parameters, sort_keys=True)}
+        self.writer = BagWriter(directory, topics, custom_data=custom,
+                                mcap_metadata={'saddle_planner': record},
+                                max_bag_size=options['max_bag_size'],
+                                max_bag_duration=options['max_bag_duration'],
+                                flush_period=options['flush_period'])
+        self.directory = self.writer.directory
+
+    def write(self, topic, message, time_ns, publish_time_ns=None):
+        """Serialise and queue one message (log time = `time_ns`)."""
+        self.writer.write(topic, serialize_message(message), time_ns, publish_time_ns)
+
+    def close(self):
+        """Finish the bag: index, final metadata."""
+        self.writer.close()
+
