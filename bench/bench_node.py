@@ -24,7 +24,7 @@ import numpy as np
 REPO = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..')
 TICKS = os.sysconf('SC_CLK_TCK')
 
-BARE = r'''
+BARE = r"""
 import math, sys, time, rclpy
 from geometry_msgs.msg import PoseStamped
 from rclpy.executors import SingleThreadedExecutor
@@ -51,9 +51,9 @@ try:
         executor.spin_once(timeout_sec=0.2)
 except KeyboardInterrupt:
     pass
-'''
+"""
 
-FLOOR = r'''
+FLOOR = r"""
 import json, sys, time
 period, seconds = 1.0 / float(sys.argv[1]), float(sys.argv[2])
 stamps, deadline, end = [], time.monotonic(), time.monotonic() + seconds
@@ -64,9 +64,9 @@ while time.monotonic() < end:
     stamps.append(time.monotonic())
     deadline += period
 json.dump(stamps, open(sys.argv[3], 'w'))
-'''
+"""
 
-SUBSCRIBER = r'''
+SUBSCRIBER = r"""
 import json, sys, time, rclpy
 from geometry_msgs.msg import PoseStamped
 from rclpy.executors import SingleThreadedExecutor
@@ -90,7 +90,7 @@ while rclpy.ok():
     if end is not None and time.monotonic() > end:
         break
 json.dump(stamps[first:], open(sys.argv[3], 'w'))
-'''
+"""
 
 
 def cpu_seconds(pid):

@@ -12,12 +12,11 @@ import subprocess
 import sys
 import time
 
+from conftest import python_env, REPO
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-
-from conftest import python_env, REPO
 
 _names = itertools.count()
 RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
@@ -83,14 +82,14 @@ class Probe:
 class PlannerProcess:
     """The planner executable in its own process (python -m, as installed by the venv)."""
 
-    def __init__(self, tmp_path, namespace, *ros_args, command=None, cwd=None):
+    def __init__(self, tmp_path, namespace, *ros_args, command=None, cwd=None, preexec=None):
         self.stdout_path = tmp_path / f'{namespace.strip("/")}.out'
         self.stderr_path = tmp_path / f'{namespace.strip("/")}.err'
         command = command or [sys.executable, '-m', 'saddle_planner.node.main']
         args = command + ['--ros-args', '-r', f'__ns:={namespace}', *ros_args]
         self.process = subprocess.Popen(
             args, stdout=open(self.stdout_path, 'w'), stderr=open(self.stderr_path, 'w'),
-            env=python_env(), cwd=cwd or tmp_path, start_new_session=True)
+            env=python_env(), cwd=cwd or tmp_path, start_new_session=True, preexec_fn=preexec)
 
     def output(self):
         return self.stdout_path.read_text() + self.stderr_path.read_text()

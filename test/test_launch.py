@@ -2,9 +2,8 @@
 
 import importlib.util
 
-import pytest
-
 from conftest import REPO
+import pytest
 
 
 def test_launch_description():

@@ -231,7 +231,8 @@ def test_bad_commands_do_not_interrupt_setpoints(probe, start):
         return {v.key: v.value for v in mine[-1].values} if mine else None
     assert probe.spin_until(lambda: counts() and counts()['flood_dropped_commands'] != '0', 4.0)
     values = counts()
-    assert int(values['rejected_commands']) >= 100
+    # 240 bad commands in 0.8 s, at most 100/s pass the flood limit; 4 of each 6 are invalid.
+    assert int(values['rejected_commands']) >= 50
     assert int(values['clamped_commands']) >= 1
     assert 'rejected' in process.output()
 

@@ -216,3 +216,18 @@ def test_lookup_matches_exact_evaluation(subject):
         row, _ = planned.lookup(t)
         exact, _ = steps[0].evaluate([t])
         assert np.abs(row - exact[0]).max() < 2e-5
+
+
+def test_sampling_is_idempotent(subject):
+    """Sampling twice at one time gives what sampling once does, also across a stop-restart."""
+    once, twice = StepPlanner(subject), StepPlanner(subject)
+    commands = {0.0: 0.8, 2.0: 0.0, 3.0: 1.0}
+    for t in np.arange(0.0, 8.0, 0.002):
+        for planner in (once, twice):
+            for at, speed in commands.items():
+                if abs(t - at) < 1e-9:
+                    planner.command(speed)
+        a, phase_a = once.sample(float(t))
+        twice.sample(float(t))
+        b, phase_b = twice.sample(float(t))
+        assert (a == b).all() and phase_a == phase_b, t

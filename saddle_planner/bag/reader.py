@@ -106,6 +106,24 @@ class Bag:
         self.start_ns = self.end_ns = None
         self.message_count = 0
         self._scan()
+        self._qos_from_metadata_yaml()
+
+    def _qos_from_metadata_yaml(self):
+        """Older rosbag2 keeps the offered QoS only in metadata.yaml: take it from there."""
+        path = os.path.join(self.path, 'metadata.yaml')
+        if not os.path.isfile(path) or all(t.qos for t in self.topics.values()):
+            return
+        try:
+            with open(path, encoding='utf-8') as stream:
+                info = yaml.safe_load(stream)['rosbag2_bagfile_information']
+            for entry in info.get('topics_with_message_count', []):
+                topic = entry['topic_metadata']
+                known = self.topics.get(topic['name'])
+                if known is not None and not known.qos:
+                    qos = topic.get('offered_qos_profiles', '')
+                    known.qos = qos if isinstance(qos, str) else yaml.safe_dump(qos)
+        except (OSError, KeyError, TypeError, yaml.YAMLError):
+            return
 
     @property
     def torn(self):

@@ -29,12 +29,18 @@ class BagError(OSError):
 class Topic:
     """One recorded topic: name, type and the QoS it was offered with."""
 
-    def __init__(self, name, type_name, qos=None):
+    def __init__(self, name, type_name, qos=None, schema=None):
         self.name, self.type_name = name, type_name
         self.qos = qos or [qos_dict()]
+        self.schema = schema        # the definition to store; None: the installed one
         self.count = 0
 
+    def definition(self):
+        """Return the full ros2msg text (bytes) to store with this topic."""
+        return self.schema or full_definition(self.type_name).encode()
+
     def metadata(self):
+        """Return the rosbag2 topic_metadata mapping."""
         return {'name': self.name, 'type': self.type_name, 'serialization_format': 'cdr',
                 'offered_qos_profiles': self.qos, 'type_description_hash': type_hash(
                     self.type_name)}
@@ -89,9 +95,9 @@ class BagWriter:
         self._thread.join(timeout)
 
     @property
-    def message_count(self):
-        """Messages written so far."""
-        return self.written
+    def pending(self):
+        """Return how many messages wait to be written."""
+        return len(self._queue)
 
     # ---- the writer thread -------------------------------------------------------------
     def _run(self):
@@ -161,8 +167,7 @@ class BagWriter:
         writer.start(profile='ros2', library='saddle_planner')
         self._channels = {}
         for topic in self.topics.values():
-            schema = writer.register_schema(topic.type_name, 'ros2msg',
-                                            full_definition(topic.type_name).encode())
+            schema = writer.register_schema(topic.type_name, 'ros2msg', topic.definition())
             self._channels[topic.name] = writer.register_channel(
                 topic.name, 'cdr', schema, {
                     'offered_qos_profiles': yaml.safe_dump(topic.qos, sort_keys=False),

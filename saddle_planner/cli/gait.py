@@ -150,12 +150,46 @@ def write_csv(path, times, values, phase):
 
 
 def command_plot(args):
+    if args.bag:
+        from .plots import plot_session
+        for path in plot_session(args.bag, args.out):
+            print(path)
+        return 0
     from .plots import plot_model
     subject = load_subject(args.subject)
     written = plot_model(subject, parse_speeds(args.speeds), GaitOptions(a_y_law=args.a_y_law),
                          args.out)
     for path in written:
         print(path)
+    return 0
+
+
+def command_bag_info(args):
+    from ..bag.reader import Bag
+    from ..bag.tools import format_info
+    bag = Bag(args.path)
+    info = bag.info()
+    if not info['message_count']:
+        print(format_info(info) if not args.json else json.dumps(info, indent=2))
+        raise UsageError(f'{args.path}: the bag holds no messages')
+    print(json.dumps(info, indent=2) if args.json else format_info(info))
+    return 0
+
+
+def command_bag_recover(args):
+    from ..bag.tools import recover
+    written, readable = recover(args.path, args.out)
+    print(f'recovered {written} of {readable} readable messages into {args.out}')
+    return 0
+
+
+def command_replan(args):
+    from ..bag.tools import replan
+    worst = replan(args.bag)
+    for name, entry in worst.items():
+        pitch = f', pitch {entry["pitch_rad"]:.3g} rad' if name != 'com_setpoint' else ''
+        print(f'{name}: {entry["count"]} setpoints, largest deviation '
+              f'{entry["position_m"]:.3g} m{pitch}')
     return 0
 
 
@@ -185,11 +219,27 @@ def build_parser():
     common(generate)
     generate.set_defaults(run=command_generate)
 
-    plot = commands.add_parser('plot', help="PNG figures like the paper's")
+    plot = commands.add_parser('plot', help="PNG figures like the paper's, or of a session")
     plot.add_argument('--speeds', default=DEFAULT_SPEEDS, help='comma-separated m/s')
+    plot.add_argument('--bag', metavar='BAG', help='plot a logged session instead')
     plot.add_argument('--out', required=True, metavar='DIR')
     common(plot)
     plot.set_defaults(run=command_plot)
+
+    bag = commands.add_parser('bag', help='bag tools: info, recover')
+    bag_commands = bag.add_subparsers(dest='bag_command', required=True, metavar='COMMAND')
+    info = bag_commands.add_parser('info', help='like ros2 bag info; also torn bags')
+    info.add_argument('path', metavar='PATH', help='bag directory or .mcap file')
+    info.add_argument('--json', action='store_true')
+    info.set_defaults(run=command_bag_info)
+    fix = bag_commands.add_parser('recover', help='write a valid, indexed bag from a torn one')
+    fix.add_argument('path', metavar='PATH')
+    fix.add_argument('out', metavar='OUT', help='new bag directory (must not exist)')
+    fix.set_defaults(run=command_bag_recover)
+
+    again = commands.add_parser('replan', help="re-run the planner on a session's commands")
+    again.add_argument('bag', metavar='BAG')
+    again.set_defaults(run=command_replan)
     return parser
 
 
@@ -199,7 +249,8 @@ def main(argv=None):
     args = parser.parse_args(argv)
     try:
         return args.run(args)
-    except (UsageError, SubjectError, ProfileError, InfeasibleGait, ValueError) as error:
+    except (UsageError, SubjectError, ProfileError, InfeasibleGait, ValueError,
+            OSError) as error:
         print(f'gait {args.command}: error: {error}', file=sys.stderr)
         return 2
     except BrokenPipeError:         # e.g. `gait table | head`

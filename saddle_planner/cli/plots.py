@@ -99,3 +99,61 @@ def _save(figure, out_dir, name):
     figure.savefig(path, dpi=110)
     plt.close(figure)
     return path
+
+
+def plot_session(bag_path, out_dir):
+    """Write figures of a logged session: speeds, CoM, feet and phase over time."""
+    from rclpy.serialization import deserialize_message
+    from geometry_msgs.msg import PoseStamped
+    from std_msgs.msg import Float64, UInt8
+
+    from ..bag.reader import Bag, BagReadError
+
+    bag = Bag(bag_path)
+    series = {name: ([], []) for name in ('com', 'left', 'right', 'applied', 'phase', 'target')}
+    kinds = {'com_setpoint': ('com', PoseStamped), 'left_foot_setpoint': ('left', PoseStamped),
+             'right_foot_setpoint': ('right', PoseStamped),
+             'applied_command': ('applied', Float64), 'gait_phase': ('phase', UInt8),
+             'target_speed': ('target', Float64)}
+    wanted = {topic: kinds[topic.rsplit('/', 1)[-1]] for topic in bag.topics
+              if topic.rsplit('/', 1)[-1] in kinds}
+    for topic, _, data, log_time, _ in bag.messages(set(wanted)):
+        name, kind = wanted[topic]
+        message = deserialize_message(data, kind)
+        times, values = series[name]
+        times.append(log_time * 1e-9)
+        values.append(message.pose.position if kind is PoseStamped else message.data)
+    if not series['com'][0]:
+        raise BagReadError(f'{bag_path}: no com_setpoint messages to plot')
+    start = series['com'][0][0]
+    os.makedirs(out_dir, exist_ok=True)
+    figure, axes = plt.subplots(4, 1, figsize=(12, 12), sharex=True)
+    t = np.array(series['com'][0]) - start
+    com = np.array([[p.x, p.y, p.z] for p in series['com'][1]])
+    window = max(1, len(t) // max(int(t[-1]) * 2, 1))
+    planned = np.gradient(com[:, 0], t) if len(t) > 2 else np.zeros(len(t))
+    smooth = np.convolve(planned, np.ones(window) / window, mode='same')
+    axes[0].plot(t, smooth, label='planned CoM speed (smoothed)')
+    for name, label in (('applied', 'applied command'), ('target', 'target_speed received')):
+        times, values = series[name]
+        if times:
+            axes[0].step(np.array(times) - start, values, where='post', label=label)
+    axes[0].set(ylabel='speed (m/s)', title=f'Session {os.path.basename(bag_path.rstrip("/"))}')
+    axes[0].legend(fontsize=8)
+    for column, label in ((1, 'y'), (2, 'z')):
+        axes[1].plot(t, com[:, column], label=f'CoM {label}')
+    axes[1].set(ylabel='m')
+    axes[1].legend(fontsize=8)
+    for name in ('left', 'right'):
+        times, values = series[name]
+        feet = np.array([[p.x - c, p.z] for p, c in zip(values, com[:len(values), 0])])
+        axes[2].plot(np.array(times) - start, feet[:, 0], label=f'{name} foot x - CoM x')
+        axes[2].plot(np.array(times) - start, feet[:, 1], '--', label=f'{name} foot z')
+    axes[2].set(ylabel='m')
+    axes[2].legend(fontsize=8)
+    times, values = series['phase']
+    if times:
+        axes[3].step(np.array(times) - start, values, where='post')
+    axes[3].set(yticks=[0, 1, 2, 3], yticklabels=['standing', 'double', 'left', 'right'],
+                xlabel='time (s)', ylabel='phase')
+    return [_save(figure, out_dir, 'session.png')]

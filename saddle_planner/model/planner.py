@@ -219,10 +219,15 @@ class StepPlanner:
     # ---- sampling --------------------------------------------------------------------
     def sample(self, t: float):
         """Channels (16-vector, see step.CHANNELS) and phase code at time `t` (s)."""
-        if isinstance(self.current, Standing) and self.target_speed > 0.0:
-            self._advance(t)
-        while t >= self.current.end_time:
-            self._advance(self.current.end_time)
+        while True:         # settle fully, so that sampling twice at t changes nothing
+            if isinstance(self.current, Standing):
+                if self.target_speed <= 0.0:
+                    break
+                self._advance(t)
+            elif t >= self.current.end_time:
+                self._advance(self.current.end_time)
+            else:
+                break
         return self.current.lookup(t)
 
     @property

@@ -27,9 +27,9 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from .parameters import check_value, settings_from, SPEC_BY_NAME, SPECS
 from .session_log import SessionLog
-from ..bag.writer import BagError
 from .ticker import Ticker
 from .. import __version__
+from ..bag.writer import BagError
 from ..model import PHASE_NAMES, StepPlanner
 from ..model.step import COM_X, COM_Y, COM_Z, LEFT_PITCH, LEFT_X, RIGHT_PITCH, RIGHT_X, SPEED
 

@@ -10,7 +10,7 @@ import yaml
 
 from .. import __version__
 from ..bag.definitions import qos_dict
-from ..bag.writer import BagError, BagWriter, Topic
+from ..bag.writer import BagWriter, Topic
 
 APPLIED_COMMAND = 'applied_command'    # every speed the planner was given, as it took it
 ACTIVATION = 'activation'              # the plan's time origin at each activation
@@ -65,4 +65,3 @@ class SessionLog:
     def close(self):
         """Finish the bag: index, final metadata."""
         self.writer.close()
-

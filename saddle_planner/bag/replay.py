@@ -1,0 +1,259 @@
+"""
+`replay`: play a bag the way `ros2 bag play` does (this project's bags and rosbag2's alike).
+
+Messages are published as recorded (serialised bytes, never decoded), scheduled by log time from
+the bag's start, with the QoS they were offered with. Services `~/pause`, `~/resume` and
+`~/toggle_paused` (std_srvs/Trigger); the `rate` parameter may be changed while playing.
+"""
+
+import argparse
+import importlib
+import sys
+import time
+
+import yaml
+
+from .reader import Bag, BagReadError
+
+NODE_NAME = 'saddle_planner_replay'
+
+
+def message_class(type_name):
+    """Import `pkg/msg/Type`; raise ImportError naming it if it is not installed."""
+    package, _, name = type_name.replace('/msg/', '/').partition('/')
+    try:
+        return getattr(importlib.import_module(f'{package}.msg'), name)
+    except (ImportError, AttributeError):
+        raise ImportError(type_name) from None
+
+
+_ENUMS = {
+    'history': {0: 'system_default', 1: 'keep_last', 2: 'keep_all', 3: 'unknown'},
+    'reliability': {0: 'system_default', 1: 'reliable', 2: 'best_effort', 3: 'unknown',
+                    4: 'best_available'},
+    'durability': {0: 'system_default', 1: 'transient_local', 2: 'volatile', 3: 'unknown',
+                   4: 'best_available'},
+}
+
+
+def offered_qos(text):
+    """Return the QoS to play a topic with, from its recorded offers (ros2 bag play's rule)."""
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+    fallback = QoSProfile(depth=10, history=HistoryPolicy.KEEP_LAST,
+                          reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.VOLATILE)
+    try:
+        offers = yaml.safe_load(text) if text else None
+    except yaml.YAMLError:
+        return fallback
+    if not isinstance(offers, list) or not offers:
+        return fallback
+    keys = []
+    for offer in offers:
+        if not isinstance(offer, dict):
+            return fallback
+        key = tuple(_ENUMS[k].get(offer.get(k), offer.get(k)) for k in _ENUMS)
+        keys.append(key + (offer.get('depth', 10),))
+    if len(set(keys)) != 1:
+        return fallback
+    history, reliability, durability, depth = keys[0]
+    # History unknown or depth 0 (older rosbag2 records that): keep all, so that a burst of
+    # messages recorded at one instant is delivered rather than overwritten.
+    keep_all = history in ('keep_all', 'unknown', 'system_default') or not depth
+    return QoSProfile(
+        depth=depth if isinstance(depth, int) and depth > 0 else 10,
+        history=HistoryPolicy.KEEP_ALL if keep_all else HistoryPolicy.KEEP_LAST,
+        reliability=(ReliabilityPolicy.BEST_EFFORT if reliability == 'best_effort'
+                     else ReliabilityPolicy.RELIABLE),
+        durability=(DurabilityPolicy.TRANSIENT_LOCAL if durability == 'transient_local'
+                    else DurabilityPolicy.VOLATILE))
+
+
+def parse_args(argv):
+    parser = argparse.ArgumentParser(prog='replay', description=__doc__.splitlines()[1])
+    parser.add_argument('bag', metavar='BAG', help='bag directory, .mcap file, split or torn')
+    parser.add_argument('-r', '--rate', type=float, default=1.0, help='playback rate factor')
+    parser.add_argument('-l', '--loop', action='store_true', help='play again at the end')
+    parser.add_argument('--topics', nargs='+', metavar='TOPIC', help='only these topics')
+    parser.add_argument('--exclude-topics', nargs='+', metavar='TOPIC', default=[],
+                        help='all but these topics')
+    parser.add_argument('--remap', nargs='+', metavar='OLD:=NEW', default=[],
+                        help='publish a topic under another name')
+    parser.add_argument('--start-offset', type=float, default=0.0, metavar='S',
+                        help='skip this many seconds from the start')
+    parser.add_argument('--playback-duration', type=float, default=0.0, metavar='S',
+                        help='play only this many seconds (0: all)')
+    parser.add_argument('--clock', type=float, nargs='?', const=40.0, default=0.0,
+                        metavar='HZ', help='publish /clock at HZ (default 40)')
+    parser.add_argument('--start-paused', action='store_true')
+    parser.add_argument('--wait-for-subscribers', type=float, default=0.0, metavar='S',
+                        help='wait up to S seconds for a subscriber on every topic first')
+    args = parser.parse_args(argv)
+    if not args.rate > 0.0:
+        parser.error(f'--rate {args.rate}: allowed: a rate factor > 0')
+    for item in args.remap:
+        if ':=' not in item:
+            parser.error(f'--remap {item!r}: expected OLD:=NEW')
+    return args
+
+
+class Player:
+    """Plays one bag through an rclpy node (see module docstring)."""
+
+    def __init__(self, node, bag, args):
+        from std_srvs.srv import Trigger
+        self.node, self.bag, self.args = node, bag, args
+        remap = dict(item.split(':=', 1) for item in args.remap)
+        wanted = set(args.topics) if args.topics else set(bag.topics)
+        wanted -= set(args.exclude_topics)
+        unknown = sorted(wanted - set(bag.topics))
+        if unknown:
+            raise BagReadError(f'{bag.path}: no topic {", ".join(unknown)} in the bag; it has '
+                               f'{", ".join(sorted(bag.topics))}')
+        self.publishers, missing = {}, {}
+        for name in sorted(wanted):
+            info = bag.topics[name]
+            try:
+                kind = message_class(info.type)
+            except ImportError:
+                missing.setdefault(info.type, []).append(name)
+                continue
+            self.publishers[name] = node.create_publisher(kind, remap.get(name, name),
+                                                          offered_qos(info.qos))
+        self.missing = missing
+        self.paused = args.start_paused
+        self.published = 0
+        node.declare_parameter('rate', args.rate)
+        for name, state in (('pause', True), ('resume', False), ('toggle_paused', None)):
+            node.create_service(Trigger, f'~/{name}', self._pauser(state))
+        self.clock_pub = None
+        if args.clock > 0.0:
+            from rclpy.qos import QoSProfile, ReliabilityPolicy
+            from rosgraph_msgs.msg import Clock
+            self.clock_pub = node.create_publisher(
+                Clock, '/clock', QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
+            self.clock_msg = Clock()
+
+    def _pauser(self, state):
+        def service(request, response):
+            self.paused = (not self.paused) if state is None else state
+            response.success = True
+            response.message = 'paused' if self.paused else 'playing'
+            return response
+        return service
+
+    def _spin(self, executor, timeout):
+        executor.spin_once(timeout_sec=timeout)
+
+    def play_once(self, executor, ok):
+        """Play the bag from the start offset to the end or the duration; False if stopped."""
+        args = self.args
+        start = self.bag.start_ns + int(args.start_offset * 1e9)
+        end = start + int(args.playback_duration * 1e9) if args.playback_duration > 0 else None
+        clock_period = 1.0 / args.clock if args.clock > 0 else None
+        anchor_bag, anchor_wall, rate = start, time.monotonic(), self._rate()
+        next_clock = anchor_wall
+        counter = 0
+        for topic, _, data, log_time, _ in self.bag.messages(set(self.publishers)):
+            if log_time < start:
+                continue
+            if end is not None and log_time > end:
+                break
+            while True:
+                if not ok():
+                    return False
+                now = time.monotonic()
+                new_rate = self._rate()
+                if self.paused or new_rate != rate:
+                    bag_now = anchor_bag + int((now - anchor_wall) * rate * 1e9)
+                    anchor_bag, anchor_wall, rate = bag_now, now, new_rate
+                if clock_period and now >= next_clock:
+                    self._publish_clock(anchor_bag + int((now - anchor_wall) * rate * 1e9))
+                    next_clock = now + clock_period
+                if self.paused:
+                    self._spin(executor, 0.05)
+                    continue
+                wait = anchor_wall + (log_time - anchor_bag) * 1e-9 / rate - now
+                if wait <= 0.0:
+                    break
+                self._spin(executor, min(wait, 0.05, clock_period or 0.05))
+            self.publishers[topic].publish(data)
+            self.published += 1
+            counter += 1
+            if counter % 200 == 0:
+                self._spin(executor, 0.0)
+        return True
+
+    def _rate(self):
+        rate = self.node.get_parameter('rate').value
+        return float(rate) if isinstance(rate, (int, float)) and rate > 0 else self.args.rate
+
+    def _publish_clock(self, bag_ns):
+        self.clock_msg.clock.sec, self.clock_msg.clock.nanosec = divmod(bag_ns, 1_000_000_000)
+        self.clock_pub.publish(self.clock_msg)
+
+    def wait_for_subscribers(self, executor, seconds, settle=0.5):
+        """
+        Wait until every topic has a subscriber, then `settle` s more.
+
+        Messages sent in the first ~60 ms after matching are often lost (rclpy notes).
+        """
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            if all(p.get_subscription_count() > 0 for p in self.publishers.values()):
+                break
+            self._spin(executor, 0.05)
+        end = time.monotonic() + settle
+        while time.monotonic() < end:
+            self._spin(executor, 0.05)
+
+
+def main(args=None):
+    """Entry point of the `replay` executable."""
+    import rclpy
+    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+    argv = list(sys.argv if args is None else args)
+    # Split by hand: rclpy would take our `--remap OLD:=NEW` for (deprecated) ROS remaps.
+    split = argv.index('--ros-args') if '--ros-args' in argv else len(argv)
+    options = parse_args(argv[1:split])
+    ros_argv = argv[:1] + argv[split:]
+    try:
+        bag = Bag(options.bag)
+        if not bag.message_count:
+            raise BagReadError(f'{options.bag}: the bag holds no messages')
+    except (BagReadError, OSError) as error:
+        print(f'replay: error: {error}', file=sys.stderr)
+        return 2
+    rclpy.init(args=ros_argv)
+    node, status = None, 0
+    try:
+        node = rclpy.create_node(NODE_NAME)
+        player = Player(node, bag, options)
+        for type_name, topics in player.missing.items():
+            print(f'replay: error: message type {type_name} is not installed; not playing '
+                  f'{", ".join(topics)}', file=sys.stderr)
+        if not player.publishers:
+            print('replay: error: nothing to play', file=sys.stderr)
+            return 2
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        if options.wait_for_subscribers:
+            player.wait_for_subscribers(executor, options.wait_for_subscribers)
+        while player.play_once(executor, rclpy.ok) and options.loop:
+            pass
+        print(f'replay: published {player.published} messages', file=sys.stderr)
+        status = 1 if player.missing else 0
+    except BagReadError as error:
+        print(f'replay: error: {error}', file=sys.stderr)
+        status = 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return status
+
+
+if __name__ == '__main__':
+    sys.exit(main())
