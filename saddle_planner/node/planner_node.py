@@ -25,6 +25,7 @@ from std_msgs.msg import Float64, UInt8
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import Marker, MarkerArray
 
+from .fast_cdr import PoseStampedCdr
 from .parameters import check_value, settings_from, SPEC_BY_NAME, SPECS
 from .session_log import SessionLog
 from .ticker import Ticker
@@ -151,6 +152,7 @@ class PlannerNode(LifecycleNode):
             message.header.frame_id = frame
             message.pose.orientation.w = 1.0
         self._phase_msg, self._cycle_msg = UInt8(), Float64()
+        self._cdr = PoseStampedCdr(frame)
 
     def _logged_topics(self):
         """Topic, type and QoS of everything the bag records (commands as received)."""
@@ -300,9 +302,10 @@ class PlannerNode(LifecycleNode):
             self.right_pub.publish(right)
             log = self.log
             if log is not None:
-                log.write(self.com_pub.topic_name, com, now_ns)
-                log.write(self.left_pub.topic_name, left, now_ns)
-                log.write(self.right_pub.topic_name, right, now_ns)
+                cdr, write = self._cdr.of, log.writer.write
+                write(self.com_pub.topic_name, cdr(com), now_ns)
+                write(self.left_pub.topic_name, cdr(left), now_ns)
+                write(self.right_pub.topic_name, cdr(right), now_ns)
             if phase != self._last_phase:
                 self._phase_msg.data = phase
                 self.phase_pub.publish(self._phase_msg)

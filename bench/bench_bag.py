@@ -1,0 +1,153 @@
+#!/usr/bin/env python3
+"""
+Benchmark session logging and replay against baselines measured in the same run.
+
+1. The planner node at 1 kHz with and without logging: CPU per tick and late ticks.
+2. Log write throughput: BagWriter (serialise + queue + writer thread + periodic flush) against
+   a bare mcap Writer fed the same serialised messages.
+3. Replay throughput at full speed (no pacing) against reading the same bag with rosbags.
+Goals (issue 4): logging adds <= 10 % CPU and no late ticks; replay >= 20 k msg/s.
+Run: .venv/bin/python bench/bench_bag.py [--seconds 20] [--messages 100000]
+"""
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..'))
+
+from bench_node import FLOOR, figures, REPO, run_publisher  # noqa: E402
+
+
+def poses(count):
+    from geometry_msgs.msg import PoseStamped
+    message = PoseStamped()
+    message.header.frame_id = 'odom'
+    for i in range(count):
+        message.header.stamp.sec, message.header.stamp.nanosec = divmod(i * 1_000_000, 10 ** 9)
+        message.pose.position.x = i * 0.0012
+        message.pose.orientation.w = 1.0
+        yield i * 1_000_000, message
+
+
+def write_throughput(directory, count):
+    from mcap.writer import CompressionType, Writer
+    from rclpy.serialization import serialize_message
+
+    from saddle_planner.bag.definitions import full_definition
+    from saddle_planner.bag.writer import BagWriter, Topic
+
+    start = time.perf_counter()
+    with open(os.path.join(directory, 'bare.mcap'), 'wb') as stream:
+        writer = Writer(stream, compression=CompressionType.ZSTD)
+        writer.start(profile='ros2')
+        schema = writer.register_schema('geometry_msgs/msg/PoseStamped', 'ros2msg',
+                                        full_definition('geometry_msgs/msg/PoseStamped').encode())
+        channel = writer.register_channel('/com_setpoint', 'cdr', schema)
+        for stamp, message in poses(count):
+            writer.add_message(channel, stamp, serialize_message(message), stamp)
+        writer.finish()
+    bare = count / (time.perf_counter() - start)
+
+    start = time.perf_counter()
+    bag = BagWriter(os.path.join(directory, 'session'),
+                    [Topic('/com_setpoint', 'geometry_msgs/msg/PoseStamped')])
+    for stamp, message in poses(count):
+        while bag.pending > 50_000:
+            time.sleep(0.001)
+        bag.write('/com_setpoint', serialize_message(message), stamp)
+    bag.close(timeout=120)
+    ours = count / (time.perf_counter() - start)
+    return bare, ours, os.path.join(directory, 'session')
+
+
+def replay_throughput(bag_path):
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import get_typestore, Stores
+
+    from saddle_planner.bag.reader import Bag
+    from saddle_planner.bag.replay import parse_args, Player
+
+    start = time.perf_counter()
+    count = 0
+    with AnyReader([__import__('pathlib').Path(bag_path)]) as reader:
+        for _ in reader.messages():
+            count += 1
+    rosbags_raw = count / (time.perf_counter() - start)
+    store = get_typestore(Stores.ROS2_JAZZY)
+    start = time.perf_counter()
+    with AnyReader([__import__('pathlib').Path(bag_path)], default_typestore=store) as reader:
+        for connection, _, raw in reader.messages():
+            reader.deserialize(raw, connection.msgtype)
+    rosbags_decoded = count / (time.perf_counter() - start)
+
+    rclpy.init()
+    node = rclpy.create_node('bench_replay')
+    player = Player(node, Bag(bag_path), parse_args([bag_path, '--rate', '1000000']))
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    start = time.perf_counter()
+    player.play_once(executor, rclpy.ok)
+    replay = player.published / (time.perf_counter() - start)
+    node.destroy_node()
+    rclpy.shutdown()
+    return rosbags_raw, rosbags_decoded, replay, count
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
+    parser.add_argument('--seconds', type=float, default=20.0)
+    parser.add_argument('--messages', type=int, default=100_000)
+    args = parser.parse_args()
+    env = dict(os.environ, ROS_DOMAIN_ID=os.environ.get('ROS_DOMAIN_ID', '96'),
+               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               PYTHONPATH=REPO + os.pathsep + os.environ.get('PYTHONPATH', ''))
+    os.environ.update(ROS_DOMAIN_ID=env['ROS_DOMAIN_ID'], ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    print(f'machine: {os.cpu_count()} cores, Python {sys.version.split()[0]}')
+    with tempfile.TemporaryDirectory() as workdir:
+        floor_out = os.path.join(workdir, 'floor.json')
+        subprocess.run([sys.executable, '-c', FLOOR, '1000', str(args.seconds), floor_out],
+                       check=True)
+        floor = figures(json.load(open(floor_out)), 1000.0, args.seconds)
+        rows = {}
+        for label, enabled in (('node 1 kHz, logging off', 'false'),
+                               ('node 1 kHz, logging on', 'true')):
+            rows[label] = run_publisher(
+                [sys.executable, '-m', 'saddle_planner.node.main', '--ros-args', '-r',
+                 '__ns:=/bench', '-p', 'rate_hz:=1000.0', '-p', f'log.enabled:={enabled}',
+                 '-p', 'command_timeout:=0.0'], '/bench', 1000.0, args.seconds, env, workdir)
+        print(f'\n{"":28} {"rate":>8} {"late":>6} {"late %":>7} {"CPU %":>7} {"us/tick":>8}')
+        for label, row in rows.items():
+            print(f'{label:28} {row["rate"]:8.1f} {row["late"]:6d} {row["late_pct"]:7.3f} '
+                  f'{row["cpu_pct"]:7.1f} {row["cpu_us_per_tick"]:8.1f}')
+        print(f'{"floor: python sleep loop":28} {floor["rate"]:8.1f} {floor["late"]:6d} '
+              f'{floor["late_pct"]:7.3f}')
+        off, on = rows['node 1 kHz, logging off'], rows['node 1 kHz, logging on']
+        print(f'  logging adds {100 * (on["cpu_pct"] / off["cpu_pct"] - 1):+.1f} % CPU '
+              f'({on["cpu_pct"] - off["cpu_pct"]:+.1f} points of a core); late ticks '
+              f'{off["late"]} -> {on["late"]}')
+
+        bare, ours, bag = write_throughput(workdir, args.messages)
+        print(f'\nwrite {args.messages} PoseStamped (serialise + write, zstd)')
+        print(f'  bare mcap Writer (baseline): {bare:9.0f} msg/s')
+        print(f'  BagWriter (thread, flush every 0.25 s, metadata.yaml): {ours:9.0f} msg/s '
+              f'({ours / bare:.2f}x)')
+
+        raw, decoded, replay, count = replay_throughput(bag)
+        print(f'\nread / replay the same bag ({count} messages)')
+        print(f'  rosbags AnyReader, raw (baseline):     {raw:9.0f} msg/s')
+        print(f'  rosbags AnyReader + deserialise:       {decoded:9.0f} msg/s')
+        print(f'  replay at full speed (publish bytes):  {replay:9.0f} msg/s '
+              f'({replay / raw:.2f}x raw read); goal >= 20000: '
+              f'{"met" if replay >= 20000 else "NOT met"}')
+
+
+if __name__ == '__main__':
+    main()
