@@ -21,7 +21,7 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..'))
 
-from bench_node import FLOOR, figures, REPO, run_publisher  # noqa: E402
+from bench_node import figures, FLOOR, REPO, run_publisher  # noqa: E402
 
 
 def poses(count):
@@ -109,7 +109,8 @@ def main():
     env = dict(os.environ, ROS_DOMAIN_ID=os.environ.get('ROS_DOMAIN_ID', '96'),
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
                PYTHONPATH=REPO + os.pathsep + os.environ.get('PYTHONPATH', ''))
-    os.environ.update(ROS_DOMAIN_ID=env['ROS_DOMAIN_ID'], ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    os.environ.update(ROS_DOMAIN_ID=env['ROS_DOMAIN_ID'],
+                      ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
     print(f'machine: {os.cpu_count()} cores, Python {sys.version.split()[0]}')
     with tempfile.TemporaryDirectory() as workdir:
         floor_out = os.path.join(workdir, 'floor.json')
