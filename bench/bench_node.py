@@ -66,6 +66,21 @@ while time.monotonic() < end:
 json.dump(stamps, open(sys.argv[3], 'w'))
 """
 
+TIMER_ONLY = r"""
+import sys, time, rclpy
+from rclpy.executors import SingleThreadedExecutor
+rclpy.init()
+node = rclpy.create_node('timer_drift')
+count = [0]
+node.create_timer(float(sys.argv[1]), lambda: count.__setitem__(0, count[0] + 1))
+executor = SingleThreadedExecutor()
+executor.add_node(node)
+start = time.monotonic()
+while time.monotonic() - start < 3.0:
+    executor.spin_once(timeout_sec=0.2)
+print(count[0] / (time.monotonic() - start))
+"""
+
 SUBSCRIBER = r"""
 import json, sys, time, rclpy
 from geometry_msgs.msg import PoseStamped
@@ -150,6 +165,12 @@ def main():
           f'{sys.version.split()[0]}; {args.seconds:g} s per run')
     header = (f'{"what":34} {"rate":>8} {"err p50":>8} {"p99":>7} {"max":>7} {"late":>6} '
               f'{"late %":>7} {"CPU %":>6} {"us/tick":>8}')
+    print('\nrclpy timer alone (3 s each): period -> achieved rate')
+    for period in (0.01, 0.005, 0.002, 0.001):
+        achieved = float(subprocess.run([sys.executable, '-c', TIMER_ONLY, str(period)],
+                                        env=env, capture_output=True, text=True).stdout)
+        print(f'  {period * 1e3:5.1f} ms: {achieved:7.1f} Hz (asked {1 / period:6.1f}), '
+              f'{1e3 / achieved:.3f} ms per period')
     results = {}
     with tempfile.TemporaryDirectory() as workdir:
         for rate in [float(r) for r in args.rates.split(',')]:

@@ -190,8 +190,10 @@ def test_speed_zero_ends_standing_and_cmd_vel_restarts(probe, start):
 def test_stale_command_stops_the_gait(probe, start):
     topics = listen(probe)
     command = probe.publisher('target_speed', Float64)
-    process = start('-p', 'initial_speed:=0.0', '-p', 'command_timeout:=0.3')
+    process = start('-p', 'initial_speed:=0.0', '-p', 'command_timeout:=0.0')
     first_message(probe, topics['com_setpoint'], process)
+    result = set_parameter(probe, 'command_timeout', 0.3)     # takes effect at run time
+    assert result.successful, result.reason
     timer = probe.node.create_timer(0.05, lambda: command.publish(Float64(data=1.0)))
     assert probe.spin_until(lambda: walking(topics), 5.0)
     probe.spin_for(1.5)

@@ -147,7 +147,9 @@ class Step:
         self.settle_time = (min(self.toe_off_time + swing,
                                 self.duration - 0.1 * (self.duration - self.toe_off_time))
                             if self.kind == 'stop' else self.duration)
-        self._prepare_swings()
+        self._landing_swing = self._lifting_swing = None
+        self._event_times = np.array([0.0, self.heel_strike_time, self.toe_off_time,
+                                      self.duration])
 
     # ---- time and the CoM --------------------------------------------------------------
     def _phase(self, tau):
@@ -225,11 +227,12 @@ class Step:
         k_rate = -k * vy / (y - pivot_y)
         return pivot_x + (x - pivot_x) * k, vx * k + (x - pivot_x) * k_rate
 
-    def _prepare_swings(self):
-        """Scalars of the two saddle-line swing halves (affine map plus Hermite end fixes)."""
+    def _prepare_swings(self, ends):
+        """Scalars of the two saddle-line swing halves (affine map plus Hermite end fixes).
+
+        `ends`: the CoM rows at step start, heel strike, toe-off and step end.
+        """
         start = self.start
-        ends, _ = self.com([0.0, self.heel_strike_time, self.toe_off_time, self.duration])
-        self._landing_swing = self._lifting_swing = None
         if self.kind != 'start':
             span = self.heel_strike_time
             (_, line), (rate0, rate1) = self._saddle_line(
@@ -338,7 +341,12 @@ class Step:
     def evaluate(self, tau):
         """All channels at sorted times `tau` (s since step start): (n, 16) values, (n,) phase."""
         tau = np.atleast_1d(np.asarray(tau, dtype=float))
-        com, u = self.com(tau)
+        count = tau.size
+        # One CoM pass for the samples and the four event times the swings are fitted at.
+        com, u = self.com(np.concatenate((tau, self._event_times)))
+        if self._landing_swing is None and self._lifting_swing is None:
+            self._prepare_swings(com[:, count:])
+        com, u = com[:, :count], u[:count]
         support, other, phase = self.feet(tau, com)
         values = np.empty((tau.size, len(CHANNELS)))
         values[:, :6] = com.T

@@ -6,7 +6,7 @@ parameter file before the node starts (so that a typo in a subject file stops th
 the key, instead of being ignored).
 """
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 import math
 import os
 
@@ -30,21 +30,37 @@ class Spec:
     choices: tuple = None
 
 
+SUBJECT_MEANINGS = {
+    'body_height': 'h: body height (m)',
+    'foot_cor_distance': 'd: foot CoR to the heel and to the metatarsus (m)',
+    'pendulum_length_ratio': 'L_P0 / h: maximum pendulum (CoR to CoM) length over h',
+    'ankle_heel_distance_ratio': 'd_xAH / h: ankle ahead of the heel, over h',
+    'ankle_height_ratio': 'd_zA / h: ankle above the sole, over h',
+    'step_width_slope': 'd_SW = slope v + intercept: slope (s)',
+    'step_width_intercept': 'd_SW = slope v + intercept: intercept (m)',
+    'step_length_slope': 'd_SL = slope v + intercept: slope (s)',
+    'step_length_intercept': 'd_SL = slope v + intercept: intercept (m)',
+    'heel_strike_angle_slope': 'theta_MaxHS = slope v + intercept: slope (rad s/m)',
+    'heel_strike_angle_intercept': 'theta_MaxHS = slope v + intercept: intercept (rad)',
+    'swing_clearance': 'peak height of the swinging foot CoR (m)',
+}
+
+
 def _subject_specs():
     defaults = SubjectParameters()
-    docs = {f.name: f.name.replace('_', ' ') for f in fields(SubjectParameters)}
     specs = [Spec('subject.name', defaults.name, 'subject name, for logs and diagnostics')]
-    for name, (low, high, allowed) in SUBJECT_RANGES.items():
-        specs.append(Spec(f'subject.{name}', getattr(defaults, name),
-                          f'{docs[name]}: {allowed} (docs/model.md)', True, low, high))
+    for name, (low, high, _) in SUBJECT_RANGES.items():
+        specs.append(Spec(f'subject.{name}', getattr(defaults, name), SUBJECT_MEANINGS[name],
+                          True, low, high))
     return specs
 
 
 SPECS = _subject_specs() + [
     Spec('autostart', True, 'configure and activate at start; false: wait for lifecycle '
          'transitions'),
-    Spec('executor', 'single_threaded', 'single_threaded (default, fewer late ticks here) or '
-         'events (rclpy.experimental.EventsExecutor); docs/performance.md', choices=EXECUTORS),
+    Spec('executor', 'single_threaded', 'executor of commands, services and housekeeping: '
+         'single_threaded (default) or events (rclpy.experimental.EventsExecutor: a little less '
+         'CPU, known hangs in this rclpy); docs/performance.md', choices=EXECUTORS),
     Spec('rate_hz', 500.0, 'setpoint rate (Hz)', True, 1.0, 1000.0),
     Spec('frame_id', 'odom', 'frame of every setpoint (REP 105 odom: x forward at start)'),
     Spec('initial_speed', 1.2, 'speed commanded at activation (m/s, 0 = stand); takes '

@@ -6,6 +6,7 @@ messages; a step is planned once, when the tick passes its end. Everything else 
 visualisation, the command timeout, status) runs on a slow housekeeping timer.
 """
 
+from dataclasses import replace
 import gc
 import math
 import sys
@@ -44,6 +45,8 @@ LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
 COMMAND_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                          reliability=ReliabilityPolicy.RELIABLE)
 HOUSEKEEPING_HZ = 20.0
+#: Parameters that take effect at once (initial_speed: at the next activation).
+RUNTIME_SETTINGS = ('command_timeout', 'max_command_rate', 'status_period', 'initial_speed')
 #: Longest walk to standing that deactivation waits for (s): from the top speed, several steps.
 STOP_WALK_LIMIT = 10.0
 
@@ -539,7 +542,7 @@ class PlannerNode(LifecycleNode):
 
     # ---- parameters at run time ------------------------------------------------------
     def _on_set_parameters(self, parameters):
-        limits = {}
+        limits, settings = {}, {}
         for parameter in parameters:
             spec = SPEC_BY_NAME.get(parameter.name)
             if spec is None:
@@ -550,6 +553,8 @@ class PlannerNode(LifecycleNode):
                                            reason=f'{parameter.name}: {problem}')
             if parameter.name in ('min_speed', 'max_speed', 'max_speed_change_per_step'):
                 limits[parameter.name] = parameter.value
+            elif parameter.name in RUNTIME_SETTINGS:
+                settings[parameter.name] = parameter.value
         if limits and self.planner is not None:
             merged = {name: self.get_parameter(name).value
                       for name in ('min_speed', 'max_speed', 'max_speed_change_per_step')}
@@ -563,4 +568,6 @@ class PlannerNode(LifecycleNode):
                 return SetParametersResult(successful=False, reason=str(error))
             for note in notes:
                 self.get_logger().warning(note)
+        if settings and self.settings is not None:
+            self.settings = replace(self.settings, **settings)    # read afresh by every user
         return SetParametersResult(successful=True)
