@@ -39,7 +39,9 @@ _ENUMS = {
 def offered_qos(text):
     """Return the QoS to play a topic with, from its recorded offers (ros2 bag play's rule)."""
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-    fallback = QoSProfile(depth=10, history=HistoryPolicy.KEEP_LAST,
+    # No (usable) offers: reliable and volatile as ros2 bag play, but keep-all rather than
+    # depth 10, so that a burst recorded at one instant is not overwritten before delivery.
+    fallback = QoSProfile(depth=10, history=HistoryPolicy.KEEP_ALL,
                           reliability=ReliabilityPolicy.RELIABLE,
                           durability=DurabilityPolicy.VOLATILE)
     try:
@@ -184,6 +186,12 @@ class Player:
                 self._spin(executor, 0.0)
         return True
 
+    def wait_for_acks(self, seconds=5.0):
+        """Let reliable subscribers acknowledge everything before the writers go away."""
+        from rclpy.duration import Duration
+        for publisher in self.publishers.values():
+            publisher.wait_for_all_acked(Duration(nanoseconds=int(seconds * 1e9)))
+
     def _rate(self):
         rate = self.node.get_parameter('rate').value
         return float(rate) if isinstance(rate, (int, float)) and rate > 0 else self.args.rate
@@ -241,6 +249,7 @@ def main(args=None):
             player.wait_for_subscribers(executor, options.wait_for_subscribers)
         while player.play_once(executor, rclpy.ok) and options.loop:
             pass
+        player.wait_for_acks()
         print(f'replay: published {player.published} messages', file=sys.stderr)
         status = 1 if player.missing else 0
     except BagReadError as error:

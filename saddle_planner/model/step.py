@@ -228,7 +228,8 @@ class Step:
         return pivot_x + (x - pivot_x) * k, vx * k + (x - pivot_x) * k_rate
 
     def _prepare_swings(self, ends):
-        """Scalars of the two saddle-line swing halves (affine map plus Hermite end fixes).
+        """
+        Fit the two saddle-line swing halves (affine map plus Hermite end fixes).
 
         `ends`: the CoM rows at step start, heel strike, toe-off and step end.
         """
