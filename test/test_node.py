@@ -367,3 +367,33 @@ def test_sigterm_exits_cleanly(probe, start):
     process = start()
     first_message(probe, topics['com_setpoint'], process)
     assert process.stop(signal.SIGTERM) == 0
+
+
+def test_setpoints_follow_simulated_time(probe, start):
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from rosgraph_msgs.msg import Clock
+    topics = listen(probe)
+    clock = probe.publisher('/clock', Clock,
+                            QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
+    sim = {'ns': 5_000 * 1_000_000_000}
+
+    def advance():            # simulated time runs at half the wall clock's speed
+        sim['ns'] += 5_000_000
+        message = Clock()
+        message.clock.sec, message.clock.nanosec = divmod(sim['ns'], 1_000_000_000)
+        clock.publish(message)
+    timer = probe.node.create_timer(0.01, advance)
+    process = start('-p', 'use_sim_time:=true', '-p', 'rate_hz:=100.0',
+                    '-p', 'initial_speed:=1.0')
+    first_message(probe, topics['com_setpoint'], process)
+    probe.spin_for(4.0)
+    topics['com_setpoint'].clear()
+    probe.spin_for(4.0)
+    probe.node.destroy_timer(timer)
+    messages = topics['com_setpoint']
+    stamps_s = stamps(messages)
+    assert stamps_s.min() > 5_000.0 and stamps_s.max() <= sim['ns'] * 1e-9 + 1e-6
+    assert stamps_s[-1] - stamps_s[0] == pytest.approx(2.0, abs=0.3)   # 4 s wall = 2 s sim
+    x = xs(messages)
+    # The plan follows simulated time: CoM advance matches sim-time elapsed at <= 1 m/s.
+    assert 0.3 < x[-1] - x[0] <= 1.0 * (stamps_s[-1] - stamps_s[0]) + 0.05

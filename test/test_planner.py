@@ -231,3 +231,19 @@ def test_sampling_is_idempotent(subject):
         twice.sample(float(t))
         b, phase_b = twice.sample(float(t))
         assert (a == b).all() and phase_a == phase_b, t
+
+
+def test_contact_state_matches_the_feet(subject):
+    """A foot is in contact exactly when its phase says so, and then its sole touches down."""
+    from saddle_planner.model.step import foot_contacts
+    steps = steady_steps(subject, 1.3, 2)
+    times = np.linspace(0.0, 2 * steps[0].duration, 2000)
+    values, phase = sample_steps(steps, times)
+    left, right = foot_contacts(phase)
+    assert (left | right).all()                          # never airborne when walking
+    assert (left & right).any() and (left & ~right).any() and (right & ~left).any()
+    d = subject.foot_cor_distance
+    # In contact the CoR is at most d above the ground (rocking about heel or toe) ...
+    assert values[left, LEFT_Z].max() <= d + 1e-12
+    # ... and in swing the foot is lifted off the ground.
+    assert values[~left, LEFT_Z].min() > 0.005

@@ -31,6 +31,13 @@ PHASE_NAMES = ('standing', 'double_support', 'left_support', 'right_support')
 LEFT, RIGHT = 1, -1
 
 
+def foot_contacts(phase):
+    """Return (left on the ground, right on the ground) for phase codes (arrays or scalars)."""
+    phase = np.asarray(phase)
+    both = (phase == STANDING) | (phase == DOUBLE_SUPPORT)
+    return both | (phase == LEFT_SUPPORT), both | (phase == RIGHT_SUPPORT)
+
+
 def smootherstep(s):
     """C2 ease 0 -> 1 on [0, 1]: w = 10 s^3 - 15 s^4 + 6 s^5 (clipped outside)."""
     s = np.minimum(np.maximum(s, 0.0), 1.0)

@@ -145,7 +145,7 @@ class PlannerNode(LifecycleNode):
         self.path_pub = publisher(Path, 'planned_path', LATCHED_QOS)
         self.marker_pub = publisher(MarkerArray, 'gait_markers', LATCHED_QOS)
         self.diagnostics_pub = publisher(DiagnosticArray, '/diagnostics', 10)
-        self._subscriptions = [
+        self._command_subscriptions = [
             self.create_subscription(Float64, 'target_speed', self._on_target_speed, COMMAND_QOS),
             self.create_subscription(Twist, 'cmd_vel', self._on_cmd_vel, COMMAND_QOS)]
         self._stop_service = self.create_service(Trigger, '~/stop', self._on_stop)
@@ -167,8 +167,8 @@ class PlannerNode(LifecycleNode):
                 (self.phase_pub, 'std_msgs/msg/UInt8'), (self.cycle_pub, 'std_msgs/msg/Float64'),
                 (self.diagnostics_pub, 'diagnostic_msgs/msg/DiagnosticArray')):
             entries.append((publisher.topic_name, type_name, publisher.qos_profile))
-        for subscription, type_name in zip(self._subscriptions, ('std_msgs/msg/Float64',
-                                                                 'geometry_msgs/msg/Twist')):
+        command_types = ('std_msgs/msg/Float64', 'geometry_msgs/msg/Twist')
+        for subscription, type_name in zip(self._command_subscriptions, command_types):
             entries.append((subscription.topic_name, type_name, COMMAND_QOS))
         return entries
 
@@ -274,9 +274,9 @@ class PlannerNode(LifecycleNode):
             if publisher is not None:
                 self.destroy_lifecycle_publisher(publisher)
                 setattr(self, name, None)
-        for subscription in getattr(self, '_subscriptions', []):
+        for subscription in getattr(self, '_command_subscriptions', []):
             self.destroy_subscription(subscription)
-        self._subscriptions = []
+        self._command_subscriptions = []
         if getattr(self, '_stop_service', None) is not None:
             self.destroy_service(self._stop_service)
             self._stop_service = None
@@ -336,7 +336,7 @@ class PlannerNode(LifecycleNode):
         self._receive(msg, msg.linear.x, 1)
 
     def _receive(self, msg, value, which):
-        subscription = self._subscriptions[which]
+        subscription = self._command_subscriptions[which]
         source = subscription.topic_name
         try:
             now_ns = self.get_clock().now().nanoseconds
