@@ -362,6 +362,9 @@ def test_sigkill_loses_at_most_half_a_second(tmp_path):
     probe.spin_for(3.0)
     os.killpg(process.process.pid, signal.SIGKILL)
     process.process.wait(10)
+    fastdds = os.path.join(os.path.dirname(sys.executable), 'fastdds')
+    if os.path.exists(fastdds):          # SIGKILL leaves Fast DDS shared-memory files behind
+        subprocess.run([fastdds, 'shm', 'clean'], capture_output=True, timeout=30)
     probe.spin_for(0.3)
     last_published = max(stamp_ns(m) for _, m in received)
     probe.close()
