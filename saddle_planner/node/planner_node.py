@@ -88,7 +88,6 @@ class PlannerNode(LifecycleNode):
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.settings = None
         self.planner = None
-        self._entities = []
         self._ticker = None
         self._housekeeping_timer = None
         self.log = None
@@ -223,6 +222,7 @@ class PlannerNode(LifecycleNode):
 
     def on_error(self, state):
         self._destroy_timers()
+        self.close_log()                   # keep what was logged: finish the bag
         self.get_logger().error('error: setpoints stopped')
         return TransitionCallbackReturn.SUCCESS
 
