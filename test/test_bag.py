@@ -170,14 +170,15 @@ def test_plot_of_a_session(session, tmp_path):
     assert (tmp_path / 'session.png').stat().st_size > 20000
 
 
-def test_split_by_duration(tmp_path):
+@pytest.mark.parametrize('limit', ['log.max_bag_duration:=1.0', 'log.max_bag_size:=20000'])
+def test_split(tmp_path, limit):
     ensure_rclpy()
     namespace = unique_namespace()
     probe = Probe(namespace)
     received = probe.subscribe('com_setpoint', PoseStamped)
     bag = tmp_path / 'split'
     process = PlannerProcess(tmp_path, namespace, '-p', 'rate_hz:=100.0', '-p',
-                             f'log.directory:={bag}', '-p', 'log.max_bag_duration:=1.0')
+                             f'log.directory:={bag}', '-p', limit)
     assert probe.spin_until(lambda: len(received) > 0, 20.0), process.output()
     probe.spin_for(3.5)
     assert process.stop() == 0
