@@ -38,16 +38,21 @@ def _split(type_name):
     return package, name
 
 
-@functools.lru_cache(maxsize=None)
-def msg_text(type_name):
-    """Return the `.msg` text of `pkg/msg/Type`."""
+def _interface_file(type_name, extension):
+    """Return the text of `share/<pkg>/msg/<Type>.<extension>`; raise MissingDefinition."""
     package, name = _split(type_name)
-    path = os.path.join(share_directory(package), 'msg', f'{name}.msg')
+    path = os.path.join(share_directory(package), 'msg', f'{name}.{extension}')
     try:
         with open(path, encoding='utf-8') as stream:
             return stream.read()
     except OSError:
         raise MissingDefinition(f'{type_name}: no {path}') from None
+
+
+@functools.lru_cache(maxsize=None)
+def msg_text(type_name):
+    """Return the `.msg` text of `pkg/msg/Type`."""
+    return _interface_file(type_name, 'msg')
 
 
 def dependencies(type_name):
@@ -95,11 +100,9 @@ def full_definition(type_name):
 def type_hash(type_name):
     """Return the RIHS01 hash rosbag2 records as `topic_type_hash` ('' if not installed)."""
     package, name = _split(type_name)
-    path = os.path.join(share_directory(package), 'msg', f'{name}.json')
     try:
-        with open(path, encoding='utf-8') as stream:
-            hashes = json.load(stream)['type_hashes']
-    except (OSError, KeyError, ValueError):
+        hashes = json.loads(_interface_file(type_name, 'json'))['type_hashes']
+    except (MissingDefinition, KeyError, ValueError):
         return ''
     wanted = f'{package}/msg/{name}'
     return next((h['hash_string'] for h in hashes if h['type_name'] == wanted), '')
