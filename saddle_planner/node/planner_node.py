@@ -155,6 +155,10 @@ class PlannerNode(LifecycleNode):
             message.pose.orientation.w = 1.0
         self._phase_msg, self._cycle_msg = UInt8(), Float64()
         self._cdr = PoseStampedCdr(frame)
+        # Resolved names, looked up once (topic_name calls into rcl) for the per-tick log writes.
+        self._log_topics = (self.com_pub.topic_name, self.left_pub.topic_name,
+                            self.right_pub.topic_name, self.phase_pub.topic_name,
+                            self.cycle_pub.topic_name)
 
     def _logged_topics(self):
         """Topic, type and QoS of everything the bag records (commands as received)."""
@@ -306,20 +310,21 @@ class PlannerNode(LifecycleNode):
             log = self.log
             if log is not None:
                 cdr, write = self._cdr.of, log.writer.write
-                write(self.com_pub.topic_name, cdr(com), now_ns)
-                write(self.left_pub.topic_name, cdr(left), now_ns)
-                write(self.right_pub.topic_name, cdr(right), now_ns)
+                com_topic, left_topic, right_topic, phase_topic, cycle_topic = self._log_topics
+                write(com_topic, cdr(com), now_ns)
+                write(left_topic, cdr(left), now_ns)
+                write(right_topic, cdr(right), now_ns)
             if phase != self._last_phase:
                 self._phase_msg.data = phase
                 self.phase_pub.publish(self._phase_msg)
                 self._last_phase = phase
                 if log is not None:
-                    log.write(self.phase_pub.topic_name, self._phase_msg, now_ns)
+                    log.write(phase_topic, self._phase_msg, now_ns)
             if self._ticker.ticks % self._cycle_every == 0:
                 self._cycle_msg.data = values[-1]
                 self.cycle_pub.publish(self._cycle_msg)
                 if log is not None:
-                    log.write(self.cycle_pub.topic_name, self._cycle_msg, now_ns)
+                    log.write(cycle_topic, self._cycle_msg, now_ns)
             self._row = values
         except Exception as error:          # never let a tick kill the node or the thread
             if not self.context.ok():       # Ctrl-C / SIGTERM: rclpy is shutting down
