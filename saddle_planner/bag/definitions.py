@@ -99,10 +99,10 @@ def full_definition(type_name):
 @functools.lru_cache(maxsize=None)
 def type_hash(type_name):
     """Return the RIHS01 hash rosbag2 records as `topic_type_hash` ('' if not installed)."""
-    package, name = _split(type_name)
     try:
+        package, name = _split(type_name)
         hashes = json.loads(_interface_file(type_name, 'json'))['type_hashes']
-    except (MissingDefinition, KeyError, ValueError):
+    except (MissingDefinition, KeyError, TypeError, ValueError):
         return ''
     wanted = f'{package}/msg/{name}'
     return next((h['hash_string'] for h in hashes if h['type_name'] == wanted), '')

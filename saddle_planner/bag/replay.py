@@ -8,6 +8,7 @@ the bag's start, with the QoS they were offered with. Services `~/pause`, `~/res
 
 import argparse
 import importlib
+import math
 import sys
 import time
 
@@ -16,14 +17,18 @@ import yaml
 from .reader import Bag, BagReadError
 
 NODE_NAME = 'saddle_planner_replay'
+#: Longest offset or duration accepted (s): a year, far beyond any bag, still exact in ns.
+LONGEST = 365.0 * 86400.0
 
 
 def message_class(type_name):
     """Import `pkg/msg/Type`; raise ImportError naming it if it is not installed."""
+    if not type_name:
+        raise ImportError('(no schema recorded)')
     package, _, name = type_name.replace('/msg/', '/').partition('/')
     try:
         return getattr(importlib.import_module(f'{package}.msg'), name)
-    except (ImportError, AttributeError):
+    except Exception:           # not installed, or not a type name at all
         raise ImportError(type_name) from None
 
 
@@ -91,8 +96,14 @@ def parse_args(argv):
     parser.add_argument('--wait-for-subscribers', type=float, default=0.0, metavar='S',
                         help='wait up to S seconds for a subscriber on every topic first')
     args = parser.parse_args(argv)
-    if not args.rate > 0.0:
-        parser.error(f'--rate {args.rate}: allowed: a rate factor > 0')
+    for option, value, low, high, what in (
+            ('--rate', args.rate, 1e-6, 1e6, 'a rate factor'),
+            ('--start-offset', args.start_offset, 0.0, LONGEST, 'seconds'),
+            ('--playback-duration', args.playback_duration, 0.0, LONGEST, 'seconds, 0 = all'),
+            ('--clock', args.clock, 0.0, 10000.0, 'Hz, 0 = no /clock'),
+            ('--wait-for-subscribers', args.wait_for_subscribers, 0.0, 3600.0, 'seconds')):
+        if not (math.isfinite(value) and low <= value <= high):
+            parser.error(f'{option} {value!r}: allowed: {low:g} to {high:g} ({what})')
     for item in args.remap:
         if ':=' not in item:
             parser.error(f'--remap {item!r}: expected OLD:=NEW')
@@ -232,6 +243,8 @@ def main(args=None):
     except (BagReadError, OSError) as error:
         print(f'replay: error: {error}', file=sys.stderr)
         return 2
+    for line in bag.damage:
+        print(f'replay: warning: {line}', file=sys.stderr)
     rclpy.init(args=ros_argv)
     node, status = None, 0
     try:
@@ -251,12 +264,13 @@ def main(args=None):
             pass
         player.wait_for_acks()
         print(f'replay: published {player.published} messages', file=sys.stderr)
-        status = 1 if player.missing else 0
-    except BagReadError as error:
-        print(f'replay: error: {error}', file=sys.stderr)
-        status = 2
+        status = 1 if player.missing or bag.damage else 0
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except Exception as error:         # a damaged bag or a fault: one line, never a traceback
+        print(f'replay: error: {error if isinstance(error, BagReadError) else repr(error)}',
+              file=sys.stderr)
+        status = 2
     finally:
         if node is not None:
             node.destroy_node()

@@ -29,14 +29,21 @@ def format_info(info):
     for topic in info['topics']:
         lines.append(f'    Topic: {topic["name"]:<{width}} | Type: {topic["type"]} | '
                      f'Count: {topic["count"]} | Serialization Format: cdr')
+    lines += [f'Damaged:           {text}' for text in info.get('damage', [])]
     return '\n'.join(lines)
 
 
 def recover(path, out):
-    """Write a valid, indexed bag at `out` from what can be read of `path` (torn or not)."""
+    """
+    Write a valid, indexed bag at `out` from what can be read of `path` (torn or damaged).
+
+    Records are copied as stored (schema text, type hash, QoS): the message types need not be
+    installed. Returns (written, readable, damage): the damage lines name what was skipped.
+    """
     bag = Bag(path)
     if not bag.message_count:
-        raise BagReadError(f'{path}: no complete message to recover')
+        raise BagReadError(f'{path}: no complete message to recover'
+                           + (f' ({"; ".join(bag.damage)})' if bag.damage else ''))
     topics = []
     for info in bag.topics.values():
         try:
@@ -44,14 +51,14 @@ def recover(path, out):
         except yaml.YAMLError:
             qos = None
         topics.append(Topic(info.name, info.type, qos if isinstance(qos, list) else None,
-                            schema=info.schema))
+                            schema=info.schema, type_hash_text=info.type_hash))
     custom = {}
     rosbag2 = bag.metadata.get('rosbag2', {}).get('serialized_metadata')
     if rosbag2:
         try:
             custom = yaml.safe_load(rosbag2)['rosbag2_bagfile_information'].get(
                 'custom_data') or {}
-        except (yaml.YAMLError, KeyError, TypeError):
+        except (yaml.YAMLError, KeyError, TypeError, AttributeError):
             custom = {}
     extra = {name: values for name, values in bag.metadata.items() if name != 'rosbag2'}
     writer = BagWriter(out, topics, custom_data=custom, mcap_metadata=extra)
@@ -62,7 +69,43 @@ def recover(path, out):
     writer.close()
     if writer.error:
         raise OSError(f'{out}: {writer.error}')
-    return writer.written, bag.message_count
+    return writer.written, bag.message_count, bag.damage
+
+
+def typed_topics(bag, wanted):
+    """
+    Map each bag topic whose last name part is in `wanted` ({name: (key, class)}) to (key, class).
+
+    A topic of that name recorded with another type is refused here, before any bytes are
+    deserialised as the wrong type (which rmw answers with an exception, not a clear error).
+    """
+    found = {}
+    for topic, info in bag.topics.items():
+        name = topic.rsplit('/', 1)[-1]
+        if name not in wanted:
+            continue
+        key, kind = wanted[name]
+        expected = type_name_of(kind)
+        if info.type != expected:
+            raise BagReadError(f'{bag.path}: topic {topic} has type {info.type or "(none)"!r}; '
+                               f'expected {expected}')
+        found[topic] = (key, kind)
+    return found
+
+
+def type_name_of(kind):
+    """Return `pkg/msg/Type` of an rclpy message class."""
+    return f'{kind.__module__.split(".")[0]}/msg/{kind.__name__}'
+
+
+def decode(data, kind, topic, log_time):
+    """Deserialise one recorded message; BagReadError naming it if the bytes do not fit."""
+    from rclpy.serialization import deserialize_message
+    try:
+        return deserialize_message(data, kind)
+    except Exception as error:
+        raise BagReadError(f'{topic} at log time {log_time} ns: cannot be read as '
+                           f'{type_name_of(kind)}: {error}') from None
 
 
 def pitch_of(orientation):
@@ -72,7 +115,6 @@ def pitch_of(orientation):
 
 def replan(path):
     """Re-run the planner on a session's recorded commands; largest deviation per setpoint."""
-    from rclpy.serialization import deserialize_message
     from builtin_interfaces.msg import Time
     from geometry_msgs.msg import PoseStamped
     from std_msgs.msg import Float64
@@ -88,35 +130,38 @@ def replan(path):
     if not record or 'parameters' not in record:
         raise BagReadError(f'{path}: not a saddle_planner session (no `saddle_planner` '
                            f'metadata with the parameters)')
-    settings = settings_from(json.loads(record['parameters']))
+    try:
+        settings = settings_from(json.loads(record['parameters']))
+    except (ValueError, KeyError, TypeError) as error:
+        raise BagReadError(f'{path}: the recorded parameters cannot be used: {error}') from None
     planner = StepPlanner(settings.subject, settings.planner)
-    names = {topic.rsplit('/', 1)[-1]: topic for topic in bag.topics}
-    node = next((t[:-len('/activation')] for t in bag.topics if t.endswith('/activation')), None)
-    if node is None:
+    topics = typed_topics(bag, {
+        'activation': ('activation', Time), 'applied_command': ('applied', Float64),
+        'com_setpoint': ('com_setpoint', PoseStamped),
+        'left_foot_setpoint': ('left_foot_setpoint', PoseStamped),
+        'right_foot_setpoint': ('right_foot_setpoint', PoseStamped)})
+    if not any(key == 'activation' for key, _ in topics.values()):
         raise BagReadError(f'{path}: no activation topic: not a saddle_planner session')
-    applied, activation = f'{node}/applied_command', f'{node}/activation'
     columns = {'com_setpoint': (COM_X, None), 'left_foot_setpoint': (LEFT_X, LEFT_PITCH),
                'right_foot_setpoint': (RIGHT_X, RIGHT_PITCH)}
-    wanted = {applied, activation} | {names[n] for n in SETPOINTS if n in names}
-    by_topic = {names[n]: n for n in SETPOINTS if n in names}
-    worst = {n: {'count': 0, 'position_m': 0.0, 'pitch_rad': 0.0} for n in by_topic.values()}
+    worst = {key: {'count': 0, 'position_m': 0.0, 'pitch_rad': 0.0}
+             for key, _ in topics.values() if key in columns}
     origin = None
-    for topic, _, data, log_time, _ in bag.messages(wanted):
-        if topic == activation:
-            stamp = deserialize_message(data, Time)
-            origin = stamp.sec * 1_000_000_000 + stamp.nanosec
-        elif topic == applied:
-            planner.command(deserialize_message(data, Float64).data)
+    for topic, _, data, log_time, _ in bag.messages(set(topics)):
+        key, kind = topics[topic]
+        message = decode(data, kind, topic, log_time)
+        if key == 'activation':
+            origin = message.sec * 1_000_000_000 + message.nanosec
+        elif key == 'applied':
+            planner.command(message.data)
         elif origin is not None:
-            name = by_topic[topic]
-            message = deserialize_message(data, PoseStamped)
             stamp = message.header.stamp.sec * 1_000_000_000 + message.header.stamp.nanosec
             row, _ = planner.sample((stamp - origin) * 1e-9)
-            first, pitch_column = columns[name]
+            first, pitch_column = columns[key]
             position = message.pose.position
             error = max(abs(position.x - row[first]), abs(position.y - row[first + 1]),
                         abs(position.z - row[first + 2]))
-            entry = worst[name]
+            entry = worst[key]
             entry['count'] += 1
             entry['position_m'] = max(entry['position_m'], error)
             if pitch_column is not None:

@@ -5,7 +5,7 @@ Callers hand over serialised messages (`write`, a deque append: never blocks the
 writer thread writes them, and every `flush_period` flushes the MCAP chunk and atomically rewrites
 `metadata.yaml`, so that after SIGKILL the bag opens with at most that period lost. A disk error
 stops logging, never the caller: it is kept in `error` and every message after it is counted in
-`dropped`.
+`dropped`. So does any other fault of the writer thread: it never ends without saying why.
 """
 
 import collections
@@ -28,23 +28,25 @@ class BagError(OSError):
 
 
 class Topic:
-    """One recorded topic: name, type and the QoS it was offered with."""
+    """One recorded topic: name, type, the QoS it was offered with, and its definition."""
 
-    def __init__(self, name, type_name, qos=None, schema=None):
+    def __init__(self, name, type_name, qos=None, schema=None, type_hash_text=None):
         self.name, self.type_name = name, type_name
         self.qos = qos or [qos_dict()]
         self.schema = schema        # the definition to store; None: the installed one
+        #: RIHS01 hash; None: the installed type's (a copied topic keeps the one it had).
+        self.type_hash = type_hash(type_name) if type_hash_text is None else type_hash_text
         self.count = 0
 
     def definition(self):
         """Return the full ros2msg text (bytes) to store with this topic."""
-        return self.schema or full_definition(self.type_name).encode()
+        return self.schema if self.schema is not None else full_definition(
+            self.type_name).encode()
 
     def metadata(self):
         """Return the rosbag2 topic_metadata mapping."""
         return {'name': self.name, 'type': self.type_name, 'serialization_format': 'cdr',
-                'offered_qos_profiles': self.qos, 'type_description_hash': type_hash(
-                    self.type_name)}
+                'offered_qos_profiles': self.qos, 'type_description_hash': self.type_hash}
 
 
 class BagWriter:
@@ -83,7 +85,10 @@ class BagWriter:
 
     # ---- the caller's side -------------------------------------------------------------
     def write(self, topic, data, log_time_ns, publish_time_ns=None):
-        """Queue one serialised message; never blocks, never raises."""
+        """Queue one serialised message; never blocks. A topic not registered: ValueError."""
+        if topic not in self.topics:
+            raise ValueError(f'bag writer: topic {topic!r} was not registered; registered: '
+                             f'{", ".join(sorted(self.topics))}')
         if self.error is not None or len(self._queue) >= QUEUE_LIMIT:
             self.dropped += 1
             return
@@ -112,7 +117,7 @@ class BagWriter:
                     self._writer.flush()
                     self._write_metadata_yaml()
                     next_flush = time.monotonic() + self.flush_period
-            except OSError as error:
+            except Exception as error:     # a disk error or a bug: either way, say so
                 self._fail(error)
             if closing:
                 break
@@ -123,16 +128,25 @@ class BagWriter:
             try:
                 self._finish_file()
                 self._write_metadata_yaml()
-            except OSError as error:
+            except Exception as error:
                 self._fail(error)
 
+    @property
+    def alive(self):
+        """Whether the writer thread is running."""
+        return self._thread.is_alive()
+
     def _fail(self, error):
-        self.error = f'{error.strerror or error} ({getattr(error, "filename", "") or "bag"})'
+        if isinstance(error, OSError):
+            self.error = (f'{error.strerror or error} '
+                          f'({getattr(error, "filename", "") or "bag"})')
+        else:
+            self.error = f'writer fault: {type(error).__name__}: {error}'
         self.dropped += len(self._queue)
         self._queue.clear()
         try:
             self._stream.close()
-        except OSError:
+        except Exception:
             pass
 
     def _write_one(self, topic, data, log_time_ns, publish_time_ns):
@@ -164,15 +178,18 @@ class BagWriter:
     def _open_file(self):
         path = os.path.join(self.directory, f'{self.name}_{len(self.files)}.mcap')
         self._stream = open(path, 'wb')
-        writer = Writer(self._stream, chunk_size=1 << 20, compression=CompressionType.ZSTD)
+        writer = Writer(self._stream, chunk_size=1 << 20, compression=CompressionType.ZSTD,
+                        enable_data_crcs=True)
         writer.start(profile='ros2', library='saddle_planner')
         self._channels = {}
         for topic in self.topics.values():
-            schema = writer.register_schema(topic.type_name, 'ros2msg', topic.definition())
+            # A channel recorded without a schema (id 0 in MCAP) is copied as it was.
+            schema = writer.register_schema(topic.type_name, 'ros2msg', topic.definition()) \
+                if topic.type_name or topic.schema else 0
             self._channels[topic.name] = writer.register_channel(
                 topic.name, 'cdr', schema, {
                     'offered_qos_profiles': yaml.safe_dump(topic.qos, sort_keys=False),
-                    'topic_type_hash': type_hash(topic.type_name)})
+                    'topic_type_hash': topic.type_hash})
         writer.add_metadata('rosbag2', {'serialized_metadata': self._metadata_text()})
         for name, values in self.mcap_metadata.items():
             writer.add_metadata(name, values)

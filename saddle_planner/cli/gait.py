@@ -19,6 +19,8 @@ from ..model.step import CHANNELS, PHASE_NAMES
 
 DEFAULT_SPEEDS = '0.6,1.0,1.4,1.8,2.2'
 CSV_COLUMNS = ('t',) + CHANNELS[:14] + ('phase', 'speed')
+#: Most samples `gait generate` writes in one run (about 140 MB of arrays, 230 MB of CSV).
+MAX_SAMPLES = 1_000_000
 
 
 class UsageError(Exception):
@@ -125,6 +127,12 @@ def command_generate(args):
         if not (math.isfinite(args.speed) and args.speed >= 0.0):
             raise UsageError(f'--speed: {args.speed!r}; allowed: a speed >= 0 m/s')
         profile, duration = [(0.0, args.speed)], args.duration
+    samples = duration * args.rate
+    if samples > MAX_SAMPLES:
+        raise UsageError(f'{"the profile" if args.profile else "--duration"} ({duration:g} s) '
+                         f'at --rate {args.rate:g} Hz is {samples:.3g} samples; allowed: at '
+                         f'most {MAX_SAMPLES:,} (e.g. {MAX_SAMPLES / args.rate:g} s at this '
+                         f'rate); generate shorter runs')
     options = PlannerOptions(gait=GaitOptions(a_y_law=args.a_y_law))
     times, values, phase, results, planner = run_profile(
         subject, profile, args.rate, duration, options, _progress_bar(sys.stderr))
@@ -178,8 +186,10 @@ def command_bag_info(args):
 
 def command_bag_recover(args):
     from ..bag.tools import recover
-    written, readable = recover(args.path, args.out)
+    written, readable, damage = recover(args.path, args.out)
     print(f'recovered {written} of {readable} readable messages into {args.out}')
+    for line in damage:
+        print(f'skipped: {line}')
     return 0
 
 
@@ -249,13 +259,20 @@ def main(argv=None):
     args = parser.parse_args(argv)
     try:
         return args.run(args)
+    except BrokenPipeError:         # e.g. `gait table | head` (an OSError: caught first)
+        sys.stderr.close()
+        return 0
     except (UsageError, SubjectError, ProfileError, InfeasibleGait, ValueError,
             OSError) as error:
         print(f'gait {args.command}: error: {error}', file=sys.stderr)
         return 2
-    except BrokenPipeError:         # e.g. `gait table | head`
-        sys.stderr.close()
-        return 0
+    except MemoryError:
+        print(f'gait {args.command}: error: out of memory', file=sys.stderr)
+        return 2
+    except Exception as error:      # a fault of this package: still one line, and say so
+        print(f'gait {args.command}: internal error: {error!r} (please report it)',
+              file=sys.stderr)
+        return 3
 
 
 if __name__ == '__main__':

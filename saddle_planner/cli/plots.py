@@ -103,23 +103,21 @@ def _save(figure, out_dir, name):
 
 def plot_session(bag_path, out_dir):
     """Write figures of a logged session: speeds, CoM, feet and phase over time."""
-    from rclpy.serialization import deserialize_message
     from geometry_msgs.msg import PoseStamped
     from std_msgs.msg import Float64, UInt8
 
     from ..bag.reader import Bag, BagReadError
+    from ..bag.tools import decode, typed_topics
 
     bag = Bag(bag_path)
     series = {name: ([], []) for name in ('com', 'left', 'right', 'applied', 'phase', 'target')}
-    kinds = {'com_setpoint': ('com', PoseStamped), 'left_foot_setpoint': ('left', PoseStamped),
-             'right_foot_setpoint': ('right', PoseStamped),
-             'applied_command': ('applied', Float64), 'gait_phase': ('phase', UInt8),
-             'target_speed': ('target', Float64)}
-    wanted = {topic: kinds[topic.rsplit('/', 1)[-1]] for topic in bag.topics
-              if topic.rsplit('/', 1)[-1] in kinds}
+    wanted = typed_topics(bag, {
+        'com_setpoint': ('com', PoseStamped), 'left_foot_setpoint': ('left', PoseStamped),
+        'right_foot_setpoint': ('right', PoseStamped), 'applied_command': ('applied', Float64),
+        'gait_phase': ('phase', UInt8), 'target_speed': ('target', Float64)})
     for topic, _, data, log_time, _ in bag.messages(set(wanted)):
         name, kind = wanted[topic]
-        message = deserialize_message(data, kind)
+        message = decode(data, kind, topic, log_time)
         times, values = series[name]
         times.append(log_time * 1e-9)
         values.append(message.pose.position if kind is PoseStamped else message.data)
