@@ -299,13 +299,16 @@ def feasible_speed_range(subject: SubjectParameters,
     first, last = best[0], best[1] - 1
 
     def edge(feasible, infeasible):
+        # The reason is told at the first infeasible grid point, not at the bisected edge,
+        # where the figure would equal its limit to the printed digits.
+        reason = gait_feasibility(subject, infeasible, options)
         for _ in range(40):
             middle = (feasible + infeasible) / 2.0
             if gait_feasibility(subject, middle, options) is None:
                 feasible = middle
             else:
                 infeasible = middle
-        return feasible, gait_feasibility(subject, infeasible, options)
+        return feasible, reason
 
     if first == 0:
         v_low, why_low = low, f'the paper validated speeds from {low} m/s'

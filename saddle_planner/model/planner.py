@@ -156,20 +156,35 @@ class StepPlanner:
         self._preview = None
 
     def _speed_limits(self):
+        """
+        Return (min, max, notes): the limits asked for, checked together against the range.
+
+        None means the subject's feasible limit. A limit outside the range on the side that
+        only narrows it is clamped and said in a note; one that would leave no speed to walk
+        (max below the feasible minimum, min above the feasible maximum, min above max) is
+        refused with ValueError: walking faster or slower than asked is never silent.
+        """
         low, high = self.feasible.low, self.feasible.high
+        allowed = f'allowed: 0 (the feasible limit) or {low:.3f}-{high:.3f} m/s'
         notes = []
         want_low = self.options.min_speed if self.options.min_speed is not None else low
         want_high = self.options.max_speed if self.options.max_speed is not None else high
+        if want_high < low:
+            raise ValueError(f'max_speed: {want_high!r} m/s is below the feasible minimum '
+                             f'{low:.3f} m/s of subject {self.subject.name}; {allowed}')
+        if want_low > high:
+            raise ValueError(f'min_speed: {want_low!r} m/s is above the feasible maximum '
+                             f'{high:.3f} m/s of subject {self.subject.name}; {allowed}')
         if want_low > want_high:
-            raise ValueError(f'min_speed: {want_low!r} is above max_speed {want_high!r}')
+            raise ValueError(f'min_speed: {want_low!r} m/s is above max_speed {want_high!r} '
+                             f'm/s; allowed: min_speed <= max_speed')
         if want_low < low:
-            notes.append(f'min_speed {want_low} raised to the feasible {low:.3f} m/s: '
-                         f'{self.feasible.reason_low}')
+            notes.append(f'min_speed {want_low} m/s raised to the feasible minimum {low:.3f} '
+                         f'm/s: {self.feasible.reason_low}')
         if want_high > high:
-            notes.append(f'max_speed {want_high} lowered to the feasible {high:.3f} m/s: '
-                         f'{self.feasible.reason_high}')
-        new_low, new_high = min(max(want_low, low), high), max(min(want_high, high), low)
-        return new_low, max(new_high, new_low), notes
+            notes.append(f'max_speed {want_high} m/s lowered to the feasible maximum '
+                         f'{high:.3f} m/s: {self.feasible.reason_high}')
+        return max(want_low, low), min(want_high, high), notes
 
     def set_limits(self, min_speed=None, max_speed=None, max_speed_change_per_step=None):
         """Change the speed limits: the target is re-clamped, the next step obeys them."""

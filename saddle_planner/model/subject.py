@@ -221,21 +221,47 @@ def load_subject_file(path) -> SubjectParameters:
     return SubjectParameters.from_mapping(parameters['subject'])
 
 
-def load_parameter_file(path) -> dict:
-    """Return the `ros__parameters` mapping for this node from a ROS 2 parameter YAML."""
+def read_parameter_document(path) -> dict:
+    """
+    Read a ROS 2 parameter YAML as rcl will, refusing in one line what rcl cannot parse.
+
+    rcl's parser rejects anchors and aliases (with a long C error); non-UTF-8 bytes are named
+    with their position rather than left to a traceback.
+    """
     try:
-        with open(path, encoding='utf-8') as stream:
-            document = yaml.safe_load(stream)
+        with open(path, 'rb') as stream:
+            raw = stream.read()
     except OSError as error:
         raise SubjectError(f'{path}: cannot read the parameter file: {error.strerror}') from None
+    try:
+        text = raw.decode('utf-8')
+    except UnicodeDecodeError as error:
+        raise SubjectError(f'{path}: not UTF-8 text (byte {raw[error.start]:#04x} at offset '
+                           f'{error.start}); save the file as UTF-8') from None
+    try:
+        for event in yaml.parse(text, Loader=yaml.SafeLoader):
+            if isinstance(event, yaml.AliasEvent) or getattr(event, 'anchor', None):
+                line = event.start_mark.line + 1
+                raise SubjectError(f'{path}:{line}: YAML anchors and aliases (&name, *name) are '
+                                   f'not supported by ROS parameter files; write the values out')
+        document = yaml.safe_load(text)
     except yaml.YAMLError as error:
-        raise SubjectError(f'{path}: not valid YAML: {error}') from None
+        mark = getattr(error, 'problem_mark', None)
+        where = f':{mark.line + 1}' if mark is not None else ''
+        problem = getattr(error, 'problem', None) or str(error).splitlines()[0]
+        raise SubjectError(f'{path}{where}: not valid YAML: {problem}') from None
     if not isinstance(document, dict):
         raise SubjectError(f'{path}: expected a mapping with `{NODE_NAME}:` at the top')
+    return document
+
+
+def load_parameter_file(path) -> dict:
+    """Return the `ros__parameters` mapping for this node from a ROS 2 parameter YAML."""
+    document = read_parameter_document(path)
     for node_key in (NODE_NAME, '/' + NODE_NAME, '/**'):
         section = document.get(node_key)
         if isinstance(section, dict) and isinstance(section.get('ros__parameters'), dict):
             return section['ros__parameters']
     raise SubjectError(
         f'{path}: expected `{NODE_NAME}: ros__parameters:` at the top, found keys '
-        f'{sorted(document)}')
+        f'{sorted(map(str, document))}')

@@ -24,21 +24,26 @@ def make_executor(kind):
     return SingleThreadedExecutor()
 
 
+#: GIL hand-over interval for the node process (s). CPython's 5 ms default lets any other
+#: Python thread hold the tick thread off for up to 5 ms (docs/performance.md).
+SWITCH_INTERVAL = 0.0002
+
+
 def main(args=None):
     """Run the planner node until Ctrl-C or SIGTERM."""
     argv = list(sys.argv if args is None else args)
     try:
-        check_parameter_files(argv)
+        sources = check_parameter_files(argv)
     except ParameterFileError as error:
         print(f'saddle_planner: error: {error}', file=sys.stderr)
         return 2
+    sys.setswitchinterval(SWITCH_INTERVAL)
     rclpy.init(args=argv)
     node = None
-    status = 0
     try:
         from .planner_node import PlannerNode
         try:
-            node = PlannerNode()
+            node = PlannerNode(parameter_sources=sources)
         except (InvalidParameterTypeException, InvalidParameterValueException,
                 ParameterException) as error:
             print(f'saddle_planner: error: {error}', file=sys.stderr)
@@ -47,9 +52,7 @@ def main(args=None):
         executor.add_node(node)
         if node.get_parameter('autostart').value:
             if node.trigger_configure() != TransitionCallbackReturn.SUCCESS:
-                print('saddle_planner: error: configure failed (see the log line above)',
-                      file=sys.stderr)
-                return 2
+                return 2            # the node has logged the one line that says why
             node.trigger_activate()
         # spin_once with a timeout: EventsExecutor.spin() ignores signals in this rclpy.
         while rclpy.ok():
@@ -62,7 +65,7 @@ def main(args=None):
             node.close_log()
             node.destroy_node()
         rclpy.try_shutdown()
-    return status
+    return 0
 
 
 if __name__ == '__main__':

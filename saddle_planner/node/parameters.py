@@ -9,10 +9,11 @@ the key, instead of being ignored).
 from dataclasses import dataclass
 import math
 import os
+import re
 
 from ..model import GaitOptions, PlannerOptions, SubjectError, SubjectParameters
 from ..model.gait import A_Y_LAWS
-from ..model.subject import load_parameter_file, RANGES as SUBJECT_RANGES
+from ..model.subject import NODE_NAME, RANGES as SUBJECT_RANGES, read_parameter_document
 
 EXECUTORS = ('single_threaded', 'events')
 
@@ -28,6 +29,8 @@ class Spec:
     low: float = None
     high: float = None
     choices: tuple = None
+    #: Longest string accepted (characters): a huge value would stall logging and diagnostics.
+    max_length: int = 256
 
 
 SUBJECT_MEANINGS = {
@@ -48,7 +51,8 @@ SUBJECT_MEANINGS = {
 
 def _subject_specs():
     defaults = SubjectParameters()
-    specs = [Spec('subject.name', defaults.name, 'subject name, for logs and diagnostics')]
+    specs = [Spec('subject.name', defaults.name, 'subject name, for logs and diagnostics',
+                  max_length=128)]
     for name, (low, high, _) in SUBJECT_RANGES.items():
         specs.append(Spec(f'subject.{name}', getattr(defaults, name), SUBJECT_MEANINGS[name],
                           True, low, high))
@@ -65,10 +69,12 @@ SPECS = _subject_specs() + [
     Spec('frame_id', 'odom', 'frame of every setpoint (REP 105 odom: x forward at start)'),
     Spec('initial_speed', 1.2, 'speed commanded at activation (m/s, 0 = stand); takes '
          'effect at the next activation', False, 0.0, 2.2),
-    Spec('min_speed', 0.6, 'lowest walking speed (m/s); raised to the feasible range',
-         False, 0.0, 2.2),
-    Spec('max_speed', 2.2, 'highest walking speed (m/s); lowered to the feasible range',
-         False, 0.0, 2.2),
+    Spec('min_speed', 0.0, "lowest walking speed (m/s); 0.0: the subject's feasible minimum; "
+         'a value below it is raised to it (said in a warning), one above the feasible maximum '
+         'is refused', False, 0.0, 2.5),
+    Spec('max_speed', 0.0, "highest walking speed (m/s); 0.0: the subject's feasible maximum; "
+         'a value above it is lowered to it (said in a warning), one below the feasible minimum '
+         'is refused', False, 0.0, 2.5),
     Spec('max_speed_change_per_step', 0.4, 'largest speed change from one step to the next '
          '(m/s)', False, 0.01, 2.0),
     Spec('command_timeout', 0.5, 'once a command has arrived, stop safely if none arrives for '
@@ -86,7 +92,7 @@ SPECS = _subject_specs() + [
          0.0, 60.0),
     Spec('log.enabled', True, 'log the session to a rosbag2 MCAP bag'),
     Spec('log.directory', '', 'bag directory (must not exist); empty: '
-         'saddle_planner_<YYYY_MM_DD-HH_MM_SS> in the working directory'),
+         'saddle_planner_<YYYY_MM_DD-HH_MM_SS> in the working directory', max_length=4096),
     Spec('log.required', True, 'fail configure if the bag cannot be created; false: warn and '
          'run without logging'),
     Spec('log.max_bag_size', 0, 'split files at this many bytes; 0: no split', True, 0,
@@ -115,72 +121,160 @@ def flatten(mapping, prefix=''):
     return flat
 
 
+def shown(value, limit=60):
+    """Return repr(value), shortened for an error message if it is long."""
+    text = repr(value)
+    if len(text) <= limit:
+        return text
+    return f'{text[:limit]}... ({len(value) if isinstance(value, str) else len(text)} characters)'
+
+
 def check_value(spec, value):
     """Return None if `value` fits `spec`, else what is wrong with it."""
     kind = type(spec.default)
     if kind is int:
         if isinstance(value, bool) or not isinstance(value, int):
-            return f'expected an integer, got {type(value).__name__} {value!r}'
+            return f'expected an integer, got {type(value).__name__} {shown(value)}'
         if not spec.low <= value <= spec.high:
             return f'{value!r} is out of range; allowed: {spec.low} to {spec.high}'
     elif kind is float:
         if isinstance(value, bool) or not isinstance(value, float):
             hint = f' (write {float(value)!r})' if isinstance(value, int) and not isinstance(
                 value, bool) else ''
-            return f'expected a float{hint}, got {type(value).__name__} {value!r}'
+            return f'expected a float{hint}, got {type(value).__name__} {shown(value)}'
         if not math.isfinite(value):
             return f'expected a finite float, got {value!r}'
         if spec.low is not None and not spec.low <= value <= spec.high:
             return f'{value!r} is out of range; allowed: {spec.low} to {spec.high}'
     elif not isinstance(value, kind):
-        return f'expected {kind.__name__}, got {type(value).__name__} {value!r}'
+        return f'expected {kind.__name__}, got {type(value).__name__} {shown(value)}'
+    elif kind is str and len(value) > spec.max_length:
+        return f'{shown(value)} is too long; allowed: at most {spec.max_length} characters'
     if spec.choices is not None and value not in spec.choices:
-        return f'{value!r} is not allowed; allowed: {", ".join(spec.choices)}'
+        return f'{shown(value)} is not allowed; allowed: {", ".join(spec.choices)}'
     return None
+
+
+def ros_arguments(argv):
+    """Return the arguments inside `--ros-args ... [--]` sections of `argv`, in order."""
+    found, inside = [], False
+    for arg in argv:
+        if arg == '--ros-args':
+            inside = True
+        elif arg == '--':
+            inside = False
+        elif inside:
+            found.append(arg)
+    return found
 
 
 def parameter_files(argv):
     """Return the `--params-file` paths among the ROS arguments of `argv`."""
-    files, in_ros = [], False
-    for i, arg in enumerate(argv):
-        if arg == '--ros-args':
-            in_ros = True
-        elif arg == '--':
-            in_ros = False
-        elif in_ros and arg == '--params-file' and i + 1 < len(argv):
-            files.append(argv[i + 1])
-    return files
+    args = ros_arguments(argv)
+    return [args[i + 1] for i, arg in enumerate(args[:-1]) if arg == '--params-file']
+
+
+def node_fully_qualified_name(argv, name=NODE_NAME, namespace='/'):
+    """
+    Return the node's name after the remap rules of `argv`, as rcl applies them.
+
+    `-r __ns:=/x`, `-r __node:=n` (or `__name`), and the same prefixed with this node's name
+    (`-r saddle_planner:__ns:=/x`); the last rule of each kind wins.
+    """
+    args = ros_arguments(argv)
+    new_name, new_namespace = name, namespace
+    for i, arg in enumerate(args[:-1]):
+        if arg not in ('-r', '--remap'):
+            continue
+        rule = args[i + 1]
+        target, _, rule = rule.rpartition(':') if rule.count(':=') == 1 and \
+            rule.split(':=')[0].count(':') == 1 else ('', '', rule)
+        if target and target != name:
+            continue
+        match = re.fullmatch(r'(__ns|__node|__name):=(.*)', rule)
+        if not match:
+            continue
+        if match.group(1) == '__ns':
+            new_namespace = match.group(2) if match.group(2).startswith('/') else \
+                '/' + match.group(2)
+        else:
+            new_name = match.group(2)
+    return new_namespace.rstrip('/') + '/' + new_name
+
+
+def section_applies(key, fully_qualified_name):
+    """
+    Whether a parameter file's top key applies to the node, by rclpy's rule (measured).
+
+    The key is absolute (a leading `/` is implied); `*` stands for one name token, `**` for
+    any number of them (none too), so `/**` applies to every node.
+    """
+    key = str(key)
+    if not key.startswith('/'):
+        key = '/' + key
+    pattern = ''
+    for token in key.split('/')[1:]:
+        if token == '**':
+            pattern += '(/[^/]+)*'
+        elif token == '*':
+            pattern += '/[^/]+'
+        else:
+            pattern += '/' + re.escape(token)
+    return re.fullmatch(pattern, fully_qualified_name) is not None
 
 
 def check_parameter_files(argv):
-    """Validate every `--params-file` in `argv` before rclpy sees it; raise ParameterFileError."""
+    """
+    Validate every `--params-file` in `argv` before rclpy sees it; raise ParameterFileError.
+
+    Only the sections that apply to this node (after remapping) are used, as rclpy does; every
+    one of them must hold only known parameters with valid values, and a file with no section
+    for this node is refused (rclpy would ignore it and walk the default subject). Returns
+    {parameter name: file it comes from} (later files and sections win, as in rclpy).
+    """
+    node = node_fully_qualified_name(argv)
+    sources, merged = {}, {}
     for path in parameter_files(argv):
         if not os.path.isfile(path):
             raise ParameterFileError(f'--params-file {path}: no such file')
         try:
-            parameters = load_parameter_file(path)
+            document = read_parameter_document(path)
         except SubjectError as error:
             raise ParameterFileError(str(error)) from None
-        flat = flatten(parameters)
-        for name, value in flat.items():
-            if name == 'use_sim_time' or name.startswith('qos_overrides.'):
-                continue
-            spec = SPEC_BY_NAME.get(name)
-            if spec is None:
-                raise ParameterFileError(
-                    f'{path}: unknown parameter {name!r} (value {value!r}); allowed: '
-                    f'{", ".join(s.name for s in SPECS)}')
-        if 'subject' in parameters:
-            try:
-                SubjectParameters.from_mapping(parameters['subject'])
-            except SubjectError as error:
-                raise ParameterFileError(f'{path}: {error}') from None
-        for name, value in flat.items():
-            spec = SPEC_BY_NAME.get(name)
-            if spec is not None and not name.startswith('subject.'):
+        sections = [key for key in document if section_applies(key, node)]
+        if not sections:
+            raise ParameterFileError(
+                f'{path}: no section applies to node {node} (the file has '
+                f'{", ".join(shown(str(k), 40) for k in document)}); key it `{node}:` or `/**:`')
+        for key in sections:
+            section = document[key]
+            parameters = section.get('ros__parameters') if isinstance(section, dict) else None
+            if not isinstance(parameters, dict):
+                raise ParameterFileError(f'{path}: section {key!r} has no `ros__parameters:` '
+                                         f'mapping')
+            for name, value in flatten(parameters).items():
+                if name == 'use_sim_time' or name.startswith('qos_overrides.'):
+                    continue
+                spec = SPEC_BY_NAME.get(name)
+                if spec is None:
+                    raise ParameterFileError(
+                        f'{path}: section {key}: unknown parameter {name!r} (value '
+                        f'{shown(value)}); allowed: {", ".join(s.name for s in SPECS)}')
                 problem = check_value(spec, value)
                 if problem:
-                    raise ParameterFileError(f'{path}: parameter {name}: {problem}')
+                    raise ParameterFileError(f'{path}: section {key}: parameter {name}: '
+                                             f'{problem}')
+                merged[name] = value
+                sources[name] = path
+    subject = {name[len('subject.'):]: value for name, value in merged.items()
+               if name.startswith('subject.')}
+    if subject:                 # a subject is given whole, so that none is half default
+        where = sources['subject.' + next(iter(subject))]
+        try:
+            SubjectParameters.from_mapping(subject)
+        except SubjectError as error:
+            raise ParameterFileError(f'{where}: {error}') from None
+    return sources
 
 
 @dataclass(frozen=True)

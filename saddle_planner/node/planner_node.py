@@ -81,14 +81,19 @@ class Counters:
 class PlannerNode(LifecycleNode):
     """Target speed in; CoM and foot PoseStamped setpoints out (see README interface table)."""
 
-    def __init__(self, **kwargs):
+    def __init__(self, parameter_sources=None, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
         for spec in SPECS:
             self.declare_parameter(spec.name, spec.default, descriptor(spec))
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        self._guard_change_state()
+        #: {parameter name: the file it came from}, for the log (main's file check).
+        self.parameter_sources = dict(parameter_sources or {})
+        self.configure_error = None
         self.settings = None
         self.planner = None
         self._ticker = None
+        self._start_timer = None
         self._housekeeping_timer = None
         self.log = None
         self._lock = threading.Lock()      # the planner is shared by the tick thread
@@ -96,6 +101,37 @@ class PlannerNode(LifecycleNode):
         self._warned = {}
 
     # ---- lifecycle ---------------------------------------------------------------------
+    def _guard_change_state(self):
+        """
+        Answer every ~/change_state request, refusing invalid transitions instead of dying.
+
+        rclpy 7.1 raises RCLError out of the executor for a transition id that is not valid
+        in the current state, which ends the process and its setpoints; here such a request
+        gets success = false and a warning naming the state and the valid transitions.
+        """
+        service = getattr(self, '_service_change_state', None)
+        if service is None:
+            return
+        handle = service.callback
+
+        def guarded(request, response):
+            machine = self._state_machine
+            state = machine.current_state[1]
+            valid = {item[0]: item[1] for item in machine.available_transitions}
+            wanted = request.transition.label or request.transition.id
+            try:
+                if not request.transition.label and request.transition.id not in valid:
+                    raise ValueError('not valid')
+                return handle(request, response)
+            except Exception as error:
+                self.get_logger().warning(
+                    f'~/change_state: transition {wanted!r} refused in state {state!r} '
+                    f'({error}); valid here: '
+                    f'{", ".join(f"{i} {label}" for i, label in valid.items()) or "none"}')
+                response.success = False
+                return response
+        service.callback = guarded
+
     def parameter_values(self):
         """Return the current value of every declared parameter, by name."""
         return {spec.name: self.get_parameter(spec.name).value for spec in SPECS}
@@ -105,9 +141,15 @@ class PlannerNode(LifecycleNode):
             settings = settings_from(self.parameter_values())
             planner = StepPlanner(settings.subject, settings.planner)
         except ValueError as error:
-            self.get_logger().error(f'configure failed: {error}')
+            self.configure_error = f'configure failed: {error}'
+            self.get_logger().error(self.configure_error)
             return TransitionCallbackReturn.FAILURE
+        self.configure_error = None
         self.settings, self.planner = settings, planner
+        source = self.parameter_sources.get('subject.body_height')
+        self.get_logger().info(
+            f'subject {settings.subject.name!r} (h = {settings.subject.body_height:g} m) from '
+            + (source if source else 'the embedded default (no subject in a parameter file)'))
         for note in planner.limit_notes:
             self.get_logger().warning(note)
         self._create_entities()
@@ -198,10 +240,20 @@ class PlannerNode(LifecycleNode):
             self._command(settings.initial_speed, 'initial_speed')
         gc.collect()
         gc.freeze()        # no full collections of start-up objects while walking (rclpy notes)
-        self._ticker = Ticker(1.0 / settings.rate_hz, self._tick).start()
+        self._ticker = Ticker(1.0 / settings.rate_hz, self._tick)
+        # The tick thread starts from the executor once this transition has completed, so no
+        # tick ever runs in a half-activated node.
+        self._start_timer = self.create_timer(0.0, self._start_ticking)
         self._housekeeping_timer = self.create_timer(1.0 / HOUSEKEEPING_HZ, self._housekeeping)
-        self.get_logger().info('active: publishing setpoints')
         return TransitionCallbackReturn.SUCCESS
+
+    def _start_ticking(self):
+        if self._start_timer is not None:
+            self.destroy_timer(self._start_timer)
+            self._start_timer = None
+        if self._ticker is not None and not self._ticker.started:
+            self._ticker.start()
+            self.get_logger().info('active: publishing setpoints')
 
     def on_deactivate(self, state):
         self._walk_to_standing()
@@ -267,9 +319,10 @@ class PlannerNode(LifecycleNode):
     def _destroy_timers(self):
         if self._ticker is not None:
             self._ticker.stop()
-        if self._housekeeping_timer is not None:
-            self.destroy_timer(self._housekeeping_timer)
-        self._ticker = self._housekeeping_timer = None
+        for timer in (self._housekeeping_timer, self._start_timer):
+            if timer is not None:
+                self.destroy_timer(timer)
+        self._ticker = self._housekeeping_timer = self._start_timer = None
 
     def _destroy_entities(self):
         for name in ('com_pub', 'left_pub', 'right_pub', 'phase_pub', 'cycle_pub', 'path_pub',

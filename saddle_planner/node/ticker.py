@@ -27,10 +27,16 @@ class Ticker:
         self._thread.start()
         return self
 
+    @property
+    def started(self):
+        """Whether start() was called."""
+        return self._thread.ident is not None
+
     def stop(self, timeout=2.0):
-        """Stop after the tick under way; wait for the thread."""
+        """Stop after the tick under way; wait for the thread (if it ever started)."""
         self._stop.set()
-        if self._thread.is_alive() and self._thread is not threading.current_thread():
+        if self.started and self._thread.is_alive() and \
+                self._thread is not threading.current_thread():
             self._thread.join(timeout)
 
     @property
