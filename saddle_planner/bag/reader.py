@@ -37,6 +37,14 @@ class BagReadError(ValueError):
     """A path is not a bag this reader can read; the message says why."""
 
 
+def refuse_damaged(bag, use):
+    """Raise BagReadError if the bag failed any check: `use` (replay, replan...) needs it whole."""
+    if bag.damage:
+        more = f' (and {len(bag.damage) - 1} more)' if len(bag.damage) > 1 else ''
+        raise BagReadError(f'{bag.path} is damaged: {bag.damage[0]}{more}; {use} will not '
+                           f'use it: `gait bag recover` copies every intact part into a new bag')
+
+
 @dataclasses.dataclass
 class TopicInfo:
     """A topic in a bag."""
@@ -123,9 +131,13 @@ class _FileWalker:
         """Schemas and channels of the summary section, if its CRC holds ({} otherwise)."""
         size = len(data)
         found = {}
-        if size < len(MAGIC) * 2 + _FOOTER_SIZE or data[size - 8:] != MAGIC:
-            return found
         at = size - 8 - _FOOTER_SIZE
+        if size < len(MAGIC) * 2 + _FOOTER_SIZE:
+            return found
+        if data[size - 8:] != MAGIC:
+            if data[at] == FOOTER:
+                self.note('the closing magic after the footer is damaged')
+            return found
         if data[at] != FOOTER:
             return found
         try:
@@ -186,8 +198,7 @@ class _FileWalker:
         pos = len(MAGIC)
         while pos < size:
             if size - pos < 9:
-                self.note(f'torn: the file ends inside a record at byte {pos}')
-                return
+                return                      # torn inside a record header: not damage
             opcode, length = data[pos], _U64.unpack_from(data, pos + 1)[0]
             end = pos + 9 + length
             if opcode not in KNOWN_OPCODES or end > size:
@@ -223,8 +234,6 @@ class _FileWalker:
                     return
                 yield 'record', record
             pos = end
-        if not self.bag_file.intact:
-            self.note('torn: no footer (the writer did not finish the file)')
 
     def _chunk_records(self, chunk, pos):
         """Return the records of a chunk whose CRC holds, else None (and note the damage)."""
@@ -246,8 +255,9 @@ class _FileWalker:
         while True:
             candidate = data.find(bytes((CHUNK,)), candidate)
             if candidate < 0 or size - candidate < 9:
-                self.note(f'byte {pos}: {what}; nothing readable after it')
-                return size
+                if not what.endswith('runs past the end of the file'):
+                    self.note(f'byte {pos}: {what}; nothing readable after it')
+                return size                 # else: where a crash tore the file, not damage
             length = _U64.unpack_from(data, candidate + 1)[0]
             end = candidate + 9 + length
             if 40 <= length and end <= size:
@@ -283,7 +293,11 @@ class Bag:
 
     @property
     def damage(self):
-        """Return what could not be read, one line each, prefixed by the file."""
+        """
+        Return what failed MCAP's checks or could not be parsed, one line each, by file.
+
+        A tear (a file that simply stops, as after a crash) is not damage: see `torn`.
+        """
         return [f'{os.path.basename(f.path)}: {text}' for f in self.files for text in f.damage]
 
     @property

@@ -6,7 +6,6 @@ the bag's start, with the QoS they were offered with. Services `~/pause`, `~/res
 `~/toggle_paused` (std_srvs/Trigger); the `rate` parameter may be changed while playing.
 """
 
-import argparse
 import importlib
 import math
 import sys
@@ -14,7 +13,8 @@ import time
 
 import yaml
 
-from .reader import Bag, BagReadError
+from ..argparsing import OneLineParser
+from .reader import Bag, BagReadError, refuse_damaged
 
 NODE_NAME = 'saddle_planner_replay'
 #: Longest offset or duration accepted (s): a year, far beyond any bag, still exact in ns.
@@ -77,7 +77,7 @@ def offered_qos(text):
 
 
 def parse_args(argv):
-    parser = argparse.ArgumentParser(prog='replay', description=__doc__.splitlines()[1])
+    parser = OneLineParser(prog='replay', description=__doc__.splitlines()[1])
     parser.add_argument('bag', metavar='BAG', help='bag directory, .mcap file, split or torn')
     parser.add_argument('-r', '--rate', type=float, default=1.0, help='playback rate factor')
     parser.add_argument('-l', '--loop', action='store_true', help='play again at the end')
@@ -128,8 +128,8 @@ class Player:
             info = bag.topics[name]
             try:
                 kind = message_class(info.type)
-            except ImportError:
-                missing.setdefault(info.type, []).append(name)
+            except ImportError as error:
+                missing.setdefault(str(error), []).append(name)
                 continue
             self.publishers[name] = node.create_publisher(kind, remap.get(name, name),
                                                           offered_qos(info.qos))
@@ -238,20 +238,20 @@ def main(args=None):
     ros_argv = argv[:1] + argv[split:]
     try:
         bag = Bag(options.bag)
+        refuse_damaged(bag, 'replay')
         if not bag.message_count:
             raise BagReadError(f'{options.bag}: the bag holds no messages')
     except (BagReadError, OSError) as error:
         print(f'replay: error: {error}', file=sys.stderr)
         return 2
-    for line in bag.damage:
-        print(f'replay: warning: {line}', file=sys.stderr)
     rclpy.init(args=ros_argv)
     node, status = None, 0
     try:
         node = rclpy.create_node(NODE_NAME)
         player = Player(node, bag, options)
         for type_name, topics in player.missing.items():
-            print(f'replay: error: message type {type_name} is not installed; not playing '
+            problem = 'has no schema' if type_name.startswith('(') else 'is not installed'
+            print(f'replay: error: message type {type_name} {problem}; not playing '
                   f'{", ".join(topics)}', file=sys.stderr)
         if not player.publishers:
             print('replay: error: nothing to play', file=sys.stderr)
@@ -264,7 +264,7 @@ def main(args=None):
             pass
         player.wait_for_acks()
         print(f'replay: published {player.published} messages', file=sys.stderr)
-        status = 1 if player.missing or bag.damage else 0
+        status = 1 if player.missing else 0
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except Exception as error:         # a damaged bag or a fault: one line, never a traceback

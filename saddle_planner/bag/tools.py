@@ -6,7 +6,7 @@ import time
 
 import yaml
 
-from .reader import Bag, BagReadError
+from .reader import Bag, BagReadError, refuse_damaged
 from .writer import BagWriter, Topic
 
 SETPOINTS = ('com_setpoint', 'left_foot_setpoint', 'right_foot_setpoint')
@@ -124,6 +124,7 @@ def replan(path):
     from ..node.parameters import settings_from
 
     bag = Bag(path)
+    refuse_damaged(bag, 'replan')
     if not bag.message_count:
         raise BagReadError(f'{path}: the bag holds no messages')
     record = bag.metadata.get('saddle_planner')

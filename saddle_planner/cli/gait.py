@@ -5,11 +5,11 @@ Sub-commands: `table` (gait parameters per speed), `generate` (sample the step p
 `plot` (figures like the paper's). Errors are one clear line on stderr and exit status 2.
 """
 
-import argparse
 import json
 import math
 import sys
 
+from ..argparsing import OneLineParser
 from ..model import (feasible_speed_range, gait_feasibility, gait_parameters, GaitOptions,
                      InfeasibleGait, load_subject_file, PlannerOptions, SubjectError,
                      SubjectParameters)
@@ -181,6 +181,10 @@ def command_bag_info(args):
         print(format_info(info) if not args.json else json.dumps(info, indent=2))
         raise UsageError(f'{args.path}: the bag holds no messages')
     print(json.dumps(info, indent=2) if args.json else format_info(info))
+    if info['damage']:
+        print(f'gait bag info: {args.path} is damaged ({len(info["damage"])} problems above); '
+              f'`gait bag recover` copies every intact part', file=sys.stderr)
+        return 1
     return 0
 
 
@@ -204,7 +208,7 @@ def command_replan(args):
 
 
 def build_parser():
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog='gait', description='Offline tools of saddle_planner: the saddle-space gait model.')
     commands = parser.add_subparsers(dest='command', required=True, metavar='COMMAND')
 

@@ -106,10 +106,11 @@ def plot_session(bag_path, out_dir):
     from geometry_msgs.msg import PoseStamped
     from std_msgs.msg import Float64, UInt8
 
-    from ..bag.reader import Bag, BagReadError
+    from ..bag.reader import Bag, BagReadError, refuse_damaged
     from ..bag.tools import decode, typed_topics
 
     bag = Bag(bag_path)
+    refuse_damaged(bag, 'plot --bag')
     series = {name: ([], []) for name in ('com', 'left', 'right', 'applied', 'phase', 'target')}
     wanted = typed_topics(bag, {
         'com_setpoint': ('com', PoseStamped), 'left_foot_setpoint': ('left', PoseStamped),

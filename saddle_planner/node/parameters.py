@@ -186,19 +186,15 @@ def node_fully_qualified_name(argv, name=NODE_NAME, namespace='/'):
     for i, arg in enumerate(args[:-1]):
         if arg not in ('-r', '--remap'):
             continue
-        rule = args[i + 1]
-        target, _, rule = rule.rpartition(':') if rule.count(':=') == 1 and \
-            rule.split(':=')[0].count(':') == 1 else ('', '', rule)
-        if target and target != name:
+        left, separator, value = args[i + 1].partition(':=')
+        target, _, what = left.rpartition(':')
+        if not separator or (target and target != name) or \
+                what not in ('__ns', '__node', '__name'):
             continue
-        match = re.fullmatch(r'(__ns|__node|__name):=(.*)', rule)
-        if not match:
-            continue
-        if match.group(1) == '__ns':
-            new_namespace = match.group(2) if match.group(2).startswith('/') else \
-                '/' + match.group(2)
+        if what == '__ns':
+            new_namespace = value if value.startswith('/') else '/' + value
         else:
-            new_name = match.group(2)
+            new_name = value
     return new_namespace.rstrip('/') + '/' + new_name
 
 

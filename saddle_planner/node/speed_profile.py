@@ -5,7 +5,6 @@ A newcomer's way to watch the planner change speed. It republishes the current s
 `--rate` Hz (so the planner's command timeout stays quiet) and exits after the last row.
 """
 
-import argparse
 import sys
 
 import rclpy
@@ -13,6 +12,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from std_msgs.msg import Float64
 
+from ..argparsing import OneLineParser
 from ..model.offline import ProfileError, read_profile
 
 PRESETS = {
@@ -63,7 +63,7 @@ class SpeedProfile(Node):
 def main(args=None):
     """Run `speed_profile`; see --help."""
     argv = sys.argv if args is None else args
-    parser = argparse.ArgumentParser(prog='speed_profile', description=__doc__.splitlines()[1])
+    parser = OneLineParser(prog='speed_profile', description=__doc__.splitlines()[1])
     source = parser.add_mutually_exclusive_group()
     source.add_argument('--preset', choices=sorted(PRESETS), default='demo')
     source.add_argument('--csv', metavar='FILE', help='a `t,speed` CSV (as for gait generate)')
