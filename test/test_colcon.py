@@ -63,9 +63,14 @@ def test_found_through_the_ament_index_and_publishes(workspace, tmp_path):
     assert lookup.returncode == 0, lookup.stderr
     executable, module = lookup.stdout.split()
     assert str(workspace / 'install') in module          # the installed package is imported
-    params = workspace / 'install/saddle_planner/share/saddle_planner/config/subjects/default.yaml'
+    installed = workspace / 'install/saddle_planner/share/saddle_planner/config/subjects'
     ensure_rclpy()
     namespace = unique_namespace()
+    # The installed file, keyed for the namespaced node it is run as (a file keyed
+    # `saddle_planner:` does not apply under a namespace, and the node refuses it).
+    params = tmp_path / 'default.yaml'
+    params.write_text((installed / 'default.yaml').read_text().replace(
+        'saddle_planner:', f'{namespace}/saddle_planner:', 1))
     probe = Probe(namespace)
     store = probe.subscribe('com_setpoint', PoseStamped)
     process = subprocess.Popen([executable, '--ros-args', '--params-file', str(params),

@@ -26,13 +26,12 @@ import rclpy
 from rclpy.node import Node
 from rclpy.serialization import serialize_message
 from ros_harness import ensure_rclpy, PlannerProcess, Probe, unique_namespace
-from std_msgs.msg import Float64
-
 from saddle_planner.bag.reader import Bag
 from saddle_planner.bag.writer import BagWriter, Topic
 from saddle_planner.model import load_subject_file, PlannerOptions, StepPlanner
 from saddle_planner.node.parameters import (check_parameter_files, node_fully_qualified_name,
                                             ParameterFileError, section_applies)
+from std_msgs.msg import Float64
 
 pytestmark = pytest.mark.ros
 DEFAULT_SUBJECT = REPO / 'config' / 'subjects' / 'default.yaml'
@@ -117,10 +116,12 @@ def test_no_tick_runs_before_activation_has_finished(tmp_path, probe):
 # ---- parameter files ------------------------------------------------------------------------
 KEYS = ['saddle_planner', '/saddle_planner', '/**', '/clinic/saddle_planner',
         'clinic/saddle_planner', '/clinic/*', '/*/saddle_planner', '/**/saddle_planner',
-        '/clinic/**', '/*', '/**/planner2', 'planner2', '/clinic/planner2', '/other/saddle_planner']
+        '/clinic/**', '/*', '/**/planner2', 'planner2', '/clinic/planner2',
+        '/other/saddle_planner']
 REMAPS = [[], ['-r', '__ns:=/clinic'], ['-r', '__node:=planner2'],
-          ['-r', '__ns:=/clinic', '-r', '__node:=planner2'], ['-r', 'saddle_planner:__ns:=/clinic'],
-          ['-r', 'other_node:__ns:=/clinic'], ['--remap', '__ns:=/clinic', '-r', '__name:=p3']]
+          ['-r', '__ns:=/clinic', '-r', '__node:=planner2'],
+          ['-r', 'saddle_planner:__ns:=/clinic'], ['-r', 'other_node:__ns:=/clinic'],
+          ['--remap', '__ns:=/clinic', '-r', '__name:=p3']]
 
 
 @pytest.mark.parametrize('remap', REMAPS, ids=lambda r: ' '.join(r) or 'none')
@@ -179,6 +180,11 @@ def test_every_applying_section_is_checked_for_unknown_keys(tmp_path):
     assert "section /**: unknown parameter 'rate_hzz'" in line
     with pytest.raises(ParameterFileError, match='rate_hzz'):
         check_parameter_files(['p', '--ros-args', '--params-file', str(path)])
+
+
+def test_a_misspelt_command_line_parameter_is_refused():
+    line = one_clear_line(planner('-p', 'max_sped:=0.8', '-p', 'log.enabled:=false'))
+    assert "unknown parameter 'max_sped'" in line
 
 
 @pytest.mark.parametrize('content, expected', [
@@ -307,7 +313,7 @@ def test_writer_refuses_an_unregistered_topic_and_any_fault_is_reported(tmp_path
 # ---- damaged bags ---------------------------------------------------------------------------
 @pytest.fixture(scope='module')
 def session_bag(tmp_path_factory):
-    """A real 200 Hz session of a few seconds with a speed change, logged by the node."""
+    """Run a real 200 Hz session of a few seconds with a speed change, logged by the node."""
     ensure_rclpy()
     root = tmp_path_factory.mktemp('hostile_session')
     namespace = unique_namespace()
@@ -328,7 +334,7 @@ def session_bag(tmp_path_factory):
 
 
 def chunks_of(data):
-    """(offset, length) of every chunk record in an MCAP file's bytes."""
+    """Return (offset, length) of every chunk record in an MCAP file's bytes."""
     found, pos = [], 8
     while pos < len(data) - 8:
         opcode, length = data[pos], struct.unpack_from('<Q', data, pos + 1)[0]

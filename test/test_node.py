@@ -303,8 +303,21 @@ def test_parameters_at_run_time(probe, start):
     assert not result.successful and 'read-only' in result.reason
     result = set_parameter(probe, 'max_speed', 9.0)
     assert not result.successful and '9.0' in result.reason
+    # Limits that would leave nothing to walk are refused with the reason (issue 8) ...
+    result = set_parameter(probe, 'max_speed', 0.5)
+    assert not result.successful and 'below the feasible minimum' in result.reason
+    result = set_parameter(probe, 'min_speed', 1.0)
+    assert not result.successful and 'above max_speed' in result.reason
+    # ... and 0.0 means the subject's feasible limit, as the README says.
+    result = set_parameter(probe, 'max_speed', 0.0)
+    assert result.successful, result.reason
     result = set_parameter(probe, 'command_timeout', 'soon')
     assert not result.successful
+
+
+def for_node(probe, text):
+    """Key a `saddle_planner:` parameter file for the planner in the probe's namespace."""
+    return text.replace('saddle_planner:', f'{probe.namespace}/saddle_planner:', 1)
 
 
 def subject_file(tmp_path, text):
@@ -323,7 +336,7 @@ GOOD = (
 @pytest.mark.parametrize('mangle, message', [
     (lambda t: t.replace('      body_height: 1.71', ''), 'subject.body_height: missing'),
     (lambda t: t.replace('body_height: 1.71', 'body_height: 2'),
-     'subject.body_height: expected a float (write 2.0, not 2)'),
+     'subject.body_height: expected a float (write 2.0)'),
     (lambda t: t.replace('rate_hz: 250.0', 'rate_hz: 5000.0'),
      'parameter rate_hz: 5000.0 is out of range; allowed: 1.0 to 1000.0'),
     (lambda t: t.replace('rate_hz: 250.0', 'rate_hx: 250.0'), "unknown parameter 'rate_hx'"),
@@ -336,7 +349,7 @@ def test_bad_parameter_file_exits_before_publishing(probe, start, tmp_path, mang
     topics = listen(probe)
     text = mangle(GOOD)
     assert text != GOOD
-    process = start('--params-file', str(subject_file(tmp_path, text)))
+    process = start('--params-file', str(subject_file(tmp_path, for_node(probe, text))))
     assert process.wait(20.0) == 2
     assert message in process.output(), process.output()
     probe.spin_for(0.3)
@@ -351,8 +364,9 @@ def test_missing_parameter_file_exits(probe, start, tmp_path):
 
 def test_good_parameter_file_runs(probe, start, tmp_path):
     topics = listen(probe)
-    process = start('--params-file', str(subject_file(tmp_path, GOOD)))
+    process = start('--params-file', str(subject_file(tmp_path, for_node(probe, GOOD))))
     first_message(probe, topics['com_setpoint'], process)
+    assert '250 Hz' in process.output()           # the file's values were applied
 
 
 def test_out_of_range_override_on_the_command_line_exits(probe, start):

@@ -13,8 +13,8 @@ import time
 
 import yaml
 
-from ..argparsing import OneLineParser
 from .reader import Bag, BagReadError, refuse_damaged
+from ..argparsing import OneLineParser
 
 NODE_NAME = 'saddle_planner_replay'
 #: Longest offset or duration accepted (s): a year, far beyond any bag, still exact in ns.

@@ -230,6 +230,17 @@ def check_parameter_files(argv):
     """
     node = node_fully_qualified_name(argv)
     sources, merged = {}, {}
+    args = ros_arguments(argv)
+    for i, arg in enumerate(args[:-1]):         # `-p name:=value`: a typo is as silent
+        if arg not in ('-p', '--param'):
+            continue
+        name, separator, value = args[i + 1].partition(':=')
+        target, _, name = name.rpartition(':')
+        if (separator and (not target or target == NODE_NAME) and name not in SPEC_BY_NAME
+                and name != 'use_sim_time' and not name.startswith('qos_overrides.')):
+            raise ParameterFileError(
+                f'-p {shown(args[i + 1])}: unknown parameter {name!r}; allowed: '
+                f'{", ".join(s.name for s in SPECS)}')
     for path in parameter_files(argv):
         if not os.path.isfile(path):
             raise ParameterFileError(f'--params-file {path}: no such file')
