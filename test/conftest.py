@@ -54,6 +54,16 @@ def write_subject(tmp_path):
     return write
 
 
+@pytest.fixture
+def probe():
+    """Yield a test-side ROS node in a namespace of its own (see ros_harness.Probe)."""
+    from ros_harness import ensure_rclpy, Probe, unique_namespace
+    ensure_rclpy()
+    probe = Probe(unique_namespace())
+    yield probe
+    probe.close()
+
+
 def python_env():
     """Return the environment for child Pythons: the parent's whole (ROS wheels need it)."""
     env = dict(os.environ)

@@ -58,14 +58,6 @@ def planner(*ros_args, timeout=30):
     return run('saddle_planner.node.main', '--ros-args', *ros_args, timeout=timeout)
 
 
-@pytest.fixture
-def probe():
-    ensure_rclpy()
-    probe = Probe(unique_namespace())
-    yield probe
-    probe.close()
-
-
 # ---- lifecycle ------------------------------------------------------------------------------
 def change_state(probe, transition_id):
     request = ChangeState.Request()

@@ -9,20 +9,12 @@ import numpy as np
 import pytest
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
-from ros_harness import ensure_rclpy, LATCHED, PlannerProcess, Probe, unique_namespace
+from ros_harness import LATCHED, PlannerProcess
 from std_msgs.msg import Float64, UInt8
 from std_srvs.srv import Trigger
 
 pytestmark = pytest.mark.ros
 STANDING = 0
-
-
-@pytest.fixture
-def probe():
-    ensure_rclpy()
-    probe = Probe(unique_namespace())
-    yield probe
-    probe.close()
 
 
 @pytest.fixture

@@ -64,6 +64,8 @@ def descriptor(spec):
                                                           to_value=float(spec.high))]
     if spec.choices:
         result.additional_constraints = 'one of: ' + ', '.join(spec.choices)
+    elif isinstance(spec.default, str):
+        result.additional_constraints = f'at most {spec.max_length} characters'
     return result
 
 
@@ -89,7 +91,6 @@ class PlannerNode(LifecycleNode):
         self._guard_change_state()
         #: {parameter name: the file it came from}, for the log (main's file check).
         self.parameter_sources = dict(parameter_sources or {})
-        self.configure_error = None
         self.settings = None
         self.planner = None
         self._ticker = None
@@ -141,10 +142,8 @@ class PlannerNode(LifecycleNode):
             settings = settings_from(self.parameter_values())
             planner = StepPlanner(settings.subject, settings.planner)
         except ValueError as error:
-            self.configure_error = f'configure failed: {error}'
-            self.get_logger().error(self.configure_error)
+            self.get_logger().error(f'configure failed: {error}')
             return TransitionCallbackReturn.FAILURE
-        self.configure_error = None
         self.settings, self.planner = settings, planner
         source = self.parameter_sources.get('subject.body_height')
         self.get_logger().info(
