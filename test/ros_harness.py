@@ -13,10 +13,12 @@ import sys
 import time
 
 from conftest import python_env, REPO
+from geometry_msgs.msg import PoseStamped
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float64
 
 _names = itertools.count()
 RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
@@ -114,5 +116,45 @@ def ensure_rclpy():
         rclpy.init()
 
 
-__all__ = ['ensure_rclpy', 'LATCHED', 'PlannerProcess', 'Probe', 'RELIABLE', 'REPO',
-           'unique_namespace']
+def output_once_publishing(tmp_path, probe, *ros_args, setpoints=1):
+    """Start the planner, wait for `setpoints` com_setpoints, stop it; return its output."""
+    received = probe.subscribe('com_setpoint', PoseStamped)
+    process = PlannerProcess(tmp_path, probe.namespace, *ros_args)
+    try:
+        assert probe.spin_until(lambda: len(received) >= setpoints, 20.0), process.output()
+    finally:
+        process.stop()
+    return process.output()
+
+
+def record_session(root, commands, *ros_args):
+    """
+    Run a real planner session logged to `root/walk` and return what it and a subscriber saw.
+
+    `commands`: (speed, seconds) pairs: publish target_speed `speed` (None: nothing), then wait.
+    Returns {'bag', 'received' (com_setpoint messages), 'namespace', 'output'}.
+    """
+    ensure_rclpy()
+    namespace = unique_namespace()
+    probe = Probe(namespace)
+    received = probe.subscribe('com_setpoint', PoseStamped)
+    command = probe.publisher('target_speed', Float64)
+    bag = root / 'walk'
+    process = PlannerProcess(root, namespace, '-p', f'log.directory:={bag}', *ros_args)
+    try:
+        assert probe.spin_until(lambda: len(received) > 0, 20.0), process.output()
+        for speed, seconds in commands:
+            if speed is not None:
+                command.publish(Float64(data=speed))
+            probe.spin_for(seconds)
+        assert process.stop() == 0, process.output()
+        probe.spin_for(0.2)
+    finally:
+        process.stop()
+        probe.close()
+    return {'bag': bag, 'received': [m for _, m in received], 'namespace': namespace,
+            'output': process.output()}
+
+
+__all__ = ['ensure_rclpy', 'LATCHED', 'output_once_publishing', 'PlannerProcess', 'Probe',
+           'record_session', 'RELIABLE', 'REPO', 'unique_namespace']

@@ -16,9 +16,9 @@ from mcap_ros2.decoder import DecoderFactory
 import pytest
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
-from ros_harness import ensure_rclpy, PlannerProcess, Probe, unique_namespace
+from ros_harness import ensure_rclpy, PlannerProcess, Probe, record_session, unique_namespace
 from rosbags.highlevel import AnyReader
-from std_msgs.msg import Float64, String
+from std_msgs.msg import String
 import yaml
 
 pytestmark = pytest.mark.ros
@@ -36,24 +36,9 @@ def gait(*args, cwd=None):
 @pytest.fixture(scope='module')
 def session(tmp_path_factory):
     """Run a real 200 Hz session with speed commands, logged; keep what a subscriber got."""
-    ensure_rclpy()
-    root = tmp_path_factory.mktemp('session')
-    namespace = unique_namespace()
-    probe = Probe(namespace)
-    received = probe.subscribe('com_setpoint', PoseStamped)
-    command = probe.publisher('target_speed', Float64)
-    bag = root / 'walk'
-    process = PlannerProcess(root, namespace, '-p', 'rate_hz:=200.0', '-p',
-                             f'log.directory:={bag}', '-p', 'initial_speed:=0.8')
-    assert probe.spin_until(lambda: len(received) > 0, 20.0), process.output()
-    for speed in (1.0, 1.2, float('nan'), 1.2):
-        command.publish(Float64(data=speed))
-        probe.spin_for(0.8)
-    assert process.stop() == 0, process.output()
-    probe.spin_for(0.2)
-    probe.close()
-    return {'bag': bag, 'received': [m for _, m in received], 'namespace': namespace,
-            'output': process.output()}
+    commands = [(speed, 0.8) for speed in (1.0, 1.2, float('nan'), 1.2)]
+    return record_session(tmp_path_factory.mktemp('session'), commands,
+                          '-p', 'rate_hz:=200.0', '-p', 'initial_speed:=0.8')
 
 
 def stamp_ns(message):

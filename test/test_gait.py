@@ -25,7 +25,7 @@ def test_eq1_regressions_at_1_4(gait):
 
 
 def test_eq3_timing_and_amplitude_at_1_4(gait):
-    # Note 7: t_Step = d_SL / v = 0.587972 / 1.4; note 9: A_y = d_SW / (2 pi v).
+    # Reading 7: t_Step = d_SL / v = 0.587972 / 1.4; reading 9: A_y = d_SW / (2 pi v).
     assert gait.step_time == pytest.approx(0.419980, abs=1e-6)
     assert gait.cadence == pytest.approx(142.86, abs=0.01)
     assert gait.a_y == pytest.approx(0.0943914 / (2 * math.pi * 1.4), rel=1e-9)
@@ -33,12 +33,12 @@ def test_eq3_timing_and_amplitude_at_1_4(gait):
 
 
 def test_eq2_and_z_max_at_1_4(gait):
-    # Note 6: z_MAX = sqrt(1.016253^2 - 0.0471957^2 - 0.048837^2) = sqrt(1.0281575).
+    # Reading 6: z_MAX = sqrt(1.016253^2 - 0.0471957^2 - 0.048837^2) = sqrt(1.0281575).
     assert gait.z_max == pytest.approx(1.013981, abs=2e-6)
 
 
 def test_eq6_heel_strike_time_at_1_4(gait):
-    # Note 13: the root in (0, t_Step) of d_SW v t - (d_SL - d cos th)(d_SW/2 - A_y cos(pi t/T)).
+    # Reading 13: root in (0, t_Step) of d_SW v t - (d_SL - d cos th)(d_SW/2 - A_y cos(pi t/T)).
     # By hand: residual < 0 at 0.16 s, > 0 at 0.18 s; bisection gives 0.1637 s.
     assert gait.t_hs0 == pytest.approx(0.1637, abs=2e-4)
     reach = 0.587972 - 0.0921 * math.cos(math.radians(7.5712))
@@ -49,7 +49,7 @@ def test_eq6_heel_strike_time_at_1_4(gait):
 
 
 def test_eq6_height_at_heel_strike_at_1_4(gait):
-    # Note 16 by hand: ankle 0.0795 sin(7.57 + 57.03 deg) = 0.0718 m above the ground;
+    # Reading 16 by hand: ankle 0.0795 sin(7.57 + 57.03 deg) = 0.0718 m above the ground;
     # dX_A = 0.588 - 0.0921 + 0.0341 - 1.4 * 0.1637 = 0.2988, dY = 0.0472 + 0.0107 cos(1.2245)
     # = 0.0508; L^2 = 0.94729^2 + 0.0472^2 = 0.89959;
     # z_HS = 0.0718 + sqrt(0.89959 - 0.0893 - 0.0026).
@@ -61,15 +61,15 @@ def test_eq8_passes_through_z_hs_and_z_max(gait):
     u_hs, u_ankle = gait.t_hs0 / gait.step_time, gait.ankle_lead_time / gait.step_time
     z, rate = com_height_steady(u_hs, u_ankle, gait.z_max, gait.a_z,
                                 [u_hs, 1.0 - u_ankle, 0.0, 1.0])
-    assert z[0] == pytest.approx(gait.z_hs, abs=1e-12)        # note 18
-    assert z[1] == pytest.approx(gait.z_max, abs=1e-12)       # note 4: over the next ankle
+    assert z[0] == pytest.approx(gait.z_hs, abs=1e-12)        # reading 18
+    assert z[1] == pytest.approx(gait.z_max, abs=1e-12)       # reading 4: over the next ankle
     assert z[2] == pytest.approx(z[3], abs=1e-12)             # periodic
     assert rate[0] == pytest.approx(0.0, abs=1e-9) and rate[1] == pytest.approx(0.0, abs=1e-9)
     assert rate[2] == pytest.approx(rate[3], abs=1e-9)        # C1 across the step
 
 
 def test_heel_strike_angle_comes_back_from_the_leg_constraint(subject, gait):
-    # Note 18: with z_HS the landing leg is exactly at length with the foot at theta_MaxHS.
+    # Reading 18: with z_HS the landing leg is exactly at length with the foot at theta_MaxHS.
     leg_sq = (gait.z_max - subject.ankle_height) ** 2 + (gait.step_width / 2) ** 2
     dy = gait.step_width / 2 + gait.a_y * math.cos(math.pi * gait.t_hs0 / gait.step_time)
     com_from_heel = 1.4 * gait.t_hs0 - gait.step_length + subject.foot_cor_distance
@@ -94,7 +94,7 @@ def test_toe_off_angle_puts_the_trailing_leg_at_length(subject, gait):
 
 
 def test_phase_fractions(gait):
-    # Note 14: double support 1 - 2 t_HS0/T; stance 1 - t_HS0/T.
+    # Reading 14: double support 1 - 2 t_HS0/T; stance 1 - t_HS0/T.
     assert gait.double_support_fraction == pytest.approx(1 - 2 * gait.t_hs0 / gait.step_time)
     assert gait.stance_fraction == pytest.approx(1 - gait.t_hs0 / gait.step_time)
     assert 0.15 < gait.double_support_fraction < 0.3
@@ -109,7 +109,7 @@ def test_trends_the_captions_state(subject):
     assert a_z == sorted(a_z)                                            # vertical rises
     assert stance == sorted(stance, reverse=True)                        # support share falls
     cadence = [g.cadence for g in gaits]
-    assert 80 < cadence[0] < 84 and 176 < cadence[-1] < 181              # note 7: 82-179
+    assert 80 < cadence[0] < 84 and 176 < cadence[-1] < 181              # reading 7: 82-179
 
 
 def test_notes_table_of_numbers(subject):
@@ -160,7 +160,7 @@ def test_no_gait_at_zero_or_nan(subject):
 
 
 def test_below_half_a_metre_per_second_the_saddle_line_runs_backwards(subject):
-    # Note 11: x_int is monotonic only while A_y < d_SW / pi, i.e. v > 0.5 m/s (paper law).
+    # Reading 11: x_int is monotonic only while A_y < d_SW / pi, i.e. v > 0.5 m/s (paper law).
     with pytest.raises(InfeasibleGait, match='saddle line would run backwards'):
         gait_parameters(subject, 0.45)
     assert gait_parameters(subject, 0.55).a_y < subject.step_width(0.55) / math.pi

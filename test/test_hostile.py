@@ -25,7 +25,7 @@ import pytest
 import rclpy
 from rclpy.node import Node
 from rclpy.serialization import serialize_message
-from ros_harness import ensure_rclpy, PlannerProcess, Probe, unique_namespace
+from ros_harness import output_once_publishing, PlannerProcess, record_session
 from saddle_planner.bag.reader import Bag
 from saddle_planner.bag.writer import BagWriter, Topic
 from saddle_planner.model import load_subject_file, PlannerOptions, StepPlanner
@@ -93,14 +93,8 @@ def test_invalid_lifecycle_transitions_are_refused_and_setpoints_go_on(tmp_path,
 
 
 def test_no_tick_runs_before_activation_has_finished(tmp_path, probe):
-    received = probe.subscribe('com_setpoint', PoseStamped)
-    process = PlannerProcess(tmp_path, probe.namespace, '-p', 'log.enabled:=false',
-                             '-p', 'rate_hz:=1000.0')
-    try:
-        assert probe.spin_until(lambda: len(received) > 10, 20.0), process.output()
-    finally:
-        process.stop()
-    output = process.output()
+    output = output_once_publishing(tmp_path, probe, '-p', 'log.enabled:=false',
+                                    '-p', 'rate_hz:=1000.0', setpoints=11)
     assert 'tick failed' not in output, output
     assert output.index('active: publishing setpoints') > output.index('configured:')
 
@@ -153,16 +147,10 @@ def test_a_file_keyed_for_the_namespaced_node_applies_and_names_its_source(tmp_p
                                             'saddle_planner:', 1)
     path = tmp_path / 'clinic.yaml'
     path.write_text(text)
-    received = probe.subscribe('com_setpoint', PoseStamped)
-    process = PlannerProcess(tmp_path, probe.namespace, '--params-file', str(path),
-                             '-p', 'log.enabled:=false')
-    try:
-        assert probe.spin_until(lambda: len(received) > 0, 20.0), process.output()
-    finally:
-        process.stop()
+    output = output_once_publishing(tmp_path, probe, '--params-file', str(path),
+                                    '-p', 'log.enabled:=false')
     subject = load_subject_file(TALL_SUBJECT)
-    assert (f"subject '{subject.name}' (h = {subject.body_height:g} m) from {path}"
-            in process.output())
+    assert f"subject '{subject.name}' (h = {subject.body_height:g} m) from {path}" in output
 
 
 def test_every_applying_section_is_checked_for_unknown_keys(tmp_path):
@@ -227,13 +215,8 @@ def test_max_speed_below_the_feasible_range_is_refused_at_start():
 
 
 def test_default_parameters_start_without_a_warning(tmp_path, probe):
-    received = probe.subscribe('com_setpoint', PoseStamped)
-    process = PlannerProcess(tmp_path, probe.namespace, '-p', 'log.enabled:=false')
-    try:
-        assert probe.spin_until(lambda: len(received) > 0, 20.0), process.output()
-    finally:
-        process.stop()
-    assert '[WARN]' not in process.output(), process.output()
+    output = output_once_publishing(tmp_path, probe, '-p', 'log.enabled:=false')
+    assert '[WARN]' not in output, output
 
 
 # ---- command floods and shutdown ------------------------------------------------------------
@@ -306,23 +289,10 @@ def test_writer_refuses_an_unregistered_topic_and_any_fault_is_reported(tmp_path
 @pytest.fixture(scope='module')
 def session_bag(tmp_path_factory):
     """Run a real 200 Hz session of a few seconds with a speed change, logged by the node."""
-    ensure_rclpy()
-    root = tmp_path_factory.mktemp('hostile_session')
-    namespace = unique_namespace()
-    probe = Probe(namespace)
-    received = probe.subscribe('com_setpoint', PoseStamped)
-    command = probe.publisher('target_speed', Float64)
-    bag = root / 'walk'
-    process = PlannerProcess(root, namespace, '-p', 'rate_hz:=200.0', '-p',
-                             f'log.directory:={bag}', '-p', 'initial_speed:=1.0',
-                             '-p', 'command_timeout:=0.0')
-    assert probe.spin_until(lambda: len(received) > 0, 20.0), process.output()
-    probe.spin_for(1.0)
-    command.publish(Float64(data=1.3))
-    probe.spin_for(2.0)
-    assert process.stop() == 0, process.output()
-    probe.close()
-    return bag / 'walk_0.mcap'
+    session = record_session(tmp_path_factory.mktemp('hostile_session'),
+                             [(None, 1.0), (1.3, 2.0)], '-p', 'rate_hz:=200.0',
+                             '-p', 'initial_speed:=1.0', '-p', 'command_timeout:=0.0')
+    return session['bag'] / 'walk_0.mcap'
 
 
 def chunks_of(data):

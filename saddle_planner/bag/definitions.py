@@ -1,8 +1,9 @@
 """
-Message definitions and type hashes the way rosbag2 stores them (shared/spec/rosbag2-mcap.md).
+Message definitions and type hashes the way rosbag2 stores them in MCAP.
 
-The `.msg` text and the RIHS01 hash come from the installed interface packages: through the
-ament index on a ROS install, from `<sys.prefix>/share` in a plain venv.
+A definition is the type's `.msg` text followed by every dependency's behind a line of `=`; the
+hash is the RIHS01 `topic_type_hash`. Both come from the installed interface packages: through
+the ament index on a ROS install, from `<sys.prefix>/share` in a plain venv.
 """
 
 import functools

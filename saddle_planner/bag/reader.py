@@ -322,10 +322,21 @@ class Bag:
         except (OSError, KeyError, TypeError, ValueError, AttributeError, yaml.YAMLError):
             return
 
-    def _file_records(self, bag_file, schemas, channels):
-        """Yield (channel, message) of one file in file order; learn schemas and channels."""
+    def _batches(self, bag_file, learn):
+        """
+        Yield (horizon, [(channel, schema, message)]) per chunk or bare message, in file order.
+
+        `horizon` is the earliest log time the batch may hold (None for a batch of no messages).
+        With `learn`, topics and metadata are recorded on the bag as they are met.
+        """
+        schemas, channels = {}, {}
         for item in _FileWalker(bag_file).records():
-            records = item[2] if item[0] == 'chunk' else (item[1],)
+            if item[0] == 'chunk':
+                horizon, records = item[1], item[2]
+            else:
+                records = (item[1],)
+                horizon = item[1].log_time if isinstance(item[1], Message) else None
+            batch = []
             for record in records:
                 if isinstance(record, Message):
                     channel = channels.get(record.channel_id)
@@ -334,24 +345,26 @@ class Bag:
                         if text not in bag_file.damage:
                             bag_file.damage.append(text)
                         continue
-                    yield channel, record
+                    batch.append((channel, schemas.get(channel.schema_id), record))
                 elif isinstance(record, Schema):
                     schemas[record.id] = record
                 elif isinstance(record, Channel):
                     channels[record.id] = record
-                    self._topic(record, schemas.get(record.schema_id))
-                elif isinstance(record, Metadata):
+                    if learn:
+                        self._topic(record, schemas.get(record.schema_id))
+                elif isinstance(record, Metadata) and learn:
                     self.metadata[record.name] = dict(record.metadata)
+            yield horizon, batch
 
     def _scan(self):
         for bag_file in self.files:
-            schemas, channels = {}, {}
-            for channel, message in self._file_records(bag_file, schemas, channels):
-                self.topics[channel.topic].count += 1
-                self.message_count += 1
-                time = message.log_time
-                self.start_ns = time if self.start_ns is None else min(self.start_ns, time)
-                self.end_ns = time if self.end_ns is None else max(self.end_ns, time)
+            for _, batch in self._batches(bag_file, learn=True):
+                for channel, _, message in batch:
+                    self.topics[channel.topic].count += 1
+                    self.message_count += 1
+                    time = message.log_time
+                    self.start_ns = time if self.start_ns is None else min(self.start_ns, time)
+                    self.end_ns = time if self.end_ns is None else max(self.end_ns, time)
 
     def _topic(self, channel, schema):
         known = self.topics.get(channel.topic)
@@ -371,27 +384,14 @@ class Bag:
         wanted = set(topics) if topics is not None else None
         sequence = itertools.count()
         for bag_file in self.files:
-            schemas, channels, heap = {}, {}, []
-            walker = _FileWalker(BagFile(bag_file.path))     # damage was noted by the scan
-            for item in walker.records():
-                if item[0] == 'chunk':
-                    horizon, records = item[1], item[2]
-                else:
-                    records = (item[1],)
-                    horizon = item[1].log_time if isinstance(item[1], Message) else None
+            heap = []
+            # A fresh BagFile: the scan has already noted this file's damage.
+            for horizon, batch in self._batches(BagFile(bag_file.path), learn=False):
                 if horizon is not None:
                     while heap and heap[0][0] <= horizon:
                         yield heapq.heappop(heap)[2]
-                for record in records:
-                    if isinstance(record, Schema):
-                        schemas[record.id] = record
-                    elif isinstance(record, Channel):
-                        channels[record.id] = record
-                    elif isinstance(record, Message):
-                        channel = channels.get(record.channel_id)
-                        if channel is None or (wanted is not None and channel.topic not in wanted):
-                            continue
-                        schema = schemas.get(channel.schema_id)
+                for channel, schema, record in batch:
+                    if wanted is None or channel.topic in wanted:
                         heapq.heappush(heap, (record.log_time, next(sequence), (
                             channel.topic, schema.name if schema else '', record.data,
                             record.log_time, record.publish_time)))

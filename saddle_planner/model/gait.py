@@ -112,9 +112,11 @@ def gait_parameters(subject: SubjectParameters, speed: float,
     if not a_y < width / math.pi:
         raise InfeasibleGait(
             f'speed {speed:.3f} m/s: A_y = {a_y:.4f} m is not below d_SW / pi = '
-            f'{width / math.pi:.4f} m, so the saddle line would run backwards (note 11)')
+            f'{width / math.pi:.4f} m, so the saddle line would run backwards '
+            f'(docs/model.md, reading 11)')
 
-    # eq. 6 line 1, corrected sign (note 13): the saddle line reaches the landing heel.
+    # eq. 6 line 1, corrected sign (docs/model.md, reading 13): the saddle line reaches the
+    # landing heel.
     reach = length - d * math.cos(theta)
 
     def heel_strike_residual(t):
@@ -126,14 +128,15 @@ def gait_parameters(subject: SubjectParameters, speed: float,
             f'speed {speed:.3f} m/s: heel strike at {t_hs0:.4f} s leaves no double support in '
             f'a step of {step_time:.4f} s')
 
-    # eq. 2 and z_MAX (notes 2, 3, 6).
+    # eq. 2 and z_MAX (readings 2, 3, 6).
     lateral_and_ankle = subject.pendulum_length ** 2 - half_width ** 2 \
         - subject.ankle_cor_distance ** 2
     z_max = math.sqrt(lateral_and_ankle)
     leg = z_max - subject.ankle_height                     # L_leg
     leg_reach_sq = leg ** 2 + half_width ** 2              # L^2, ankle to CoM
 
-    # eq. 6 line 2 (note 16): CoM height with the landing foot at theta about its heel.
+    # eq. 6 line 2 (docs/model.md, reading 16): CoM height with the landing foot at theta about
+    # its heel.
     radius, elevation = subject.ankle_heel_radius, subject.ankle_heel_angle
     ankle_x = length - d + radius * math.cos(theta + elevation)   # from the support CoR
     ankle_z = radius * math.sin(theta + elevation)
@@ -187,7 +190,7 @@ def gait_parameters(subject: SubjectParameters, speed: float,
 
 def com_height_steady(u_hs, u_ankle, z_max, a_z, u):
     """
-    Eq. 8 in step phase u = t / t_Step, with notes 4, 17 and 18: (z, dz/du), arrays.
+    Eq. 8 in step phase u = t / t_Step, with readings 4, 17 and 18: (z, dz/du), arrays.
 
     Falls from z_MAX (CoM over the support ankle, u = -u_ankle) to z_HS at heel strike, rises
     to z_MAX over the next support ankle (u = 1 - u_ankle), then falls again.
