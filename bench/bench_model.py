@@ -18,6 +18,7 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..'))
 
 from saddle_planner.model import gait_parameters, PlannedStep, StepPlanner, SubjectParameters  # noqa
+from saddle_planner.model.planner import HANDOVER_MARGIN, PlannerOptions, Playhead  # noqa: E402
 from saddle_planner.model.step import GaitEnd, Step, StepStart  # noqa: E402
 
 
@@ -118,9 +119,37 @@ def main():
         planner.sample(t)
         costs[i] = time.perf_counter() - begin
     costs *= 1e6
-    print('\nStepPlanner.sample at 1 kHz for 60 s of walking, planning included (us)')
+    print('\nStepPlanner.sample at 1 kHz for 60 s of walking, planning included (us): the '
+          'baseline')
     print(f'  median {np.median(costs):.2f}, p99 {np.percentile(costs, 99):.2f}, '
           f'max {costs.max():.1f} ({planner.step_count} steps)')
+
+    # What the node's tick does: Playhead.sample of the latest plan; planning happens elsewhere
+    # (here: between ticks, untimed, as the planning thread would), speed changing every 2 s.
+    planner = StepPlanner(subject, PlannerOptions(handover_margin=HANDOVER_MARGIN))
+    playhead = Playhead()
+    planner.command(1.4, 0.0)
+    tick_costs, plan_costs = np.empty(ticks.size), []
+    for i, t in enumerate(ticks.tolist()):
+        begin = time.perf_counter()
+        _, _, event = playhead.sample(planner.plan, t)
+        tick_costs[i] = time.perf_counter() - begin
+        if i % 2000 == 1999:
+            begin = time.perf_counter()
+            planner.command(1.0 if (i // 2000) % 2 else 1.4, t)
+            plan_costs.append(time.perf_counter() - begin)
+        if event is not None:
+            begin = time.perf_counter()
+            planner.handle(event)
+            plan_costs.append(time.perf_counter() - begin)
+    tick_costs *= 1e6
+    plan_costs = np.asarray(plan_costs) * 1e3
+    print('\nPlayhead.sample (the tick) at 1 kHz for 60 s, speed change every 2 s (us)')
+    print(f'  median {np.median(tick_costs):.2f}, p99 {np.percentile(tick_costs, 99):.2f}, '
+          f'max {tick_costs.max():.1f}: {costs.max() / tick_costs.max():.0f}x lower worst '
+          f'case than the baseline')
+    print(f'  planning, off the tick ({plan_costs.size} hand-overs and commands, ms): median '
+          f'{np.median(plan_costs):.3f}, max {plan_costs.max():.3f}')
 
 
 if __name__ == '__main__':

@@ -6,8 +6,11 @@ For each rate: the planner node (each executor) and, as baselines, a bare rclpy 
 the same three PoseStamped and this VM's floor (a plain Python sleep loop, no ROS). A subscriber
 in another process records the com_setpoint stamps. Figures: achieved rate, period error
 p50/p99/max, late ticks (a gap of more than two periods: one period late), CPU per tick.
-Goal (issue 3): 1000 Hz with <= 0.1 % late ticks and CPU per tick <= 1.5x the bare timer.
-Run: .venv/bin/python bench/bench_node.py [--seconds 30] [--rates 500,1000]
+Node variants: logging on (each executor) and off, the realtime.* parameters, and without
+gc.freeze; a helper process commands 1.0 / 1.4 m/s alternately every 2 s (--speed-change).
+Targets (issue 10), at 1 kHz with logging on and the speed changes: late ticks <= 1.5x the bare
+timer's and <= the floor + 0.1 percentage points; logging <= +10 % CPU and no added late ticks.
+Run: .venv/bin/python bench/bench_node.py [--seconds 30] [--rates 500,1000] [--only TEXT]
 """
 
 import argparse
@@ -152,18 +155,66 @@ def run_publisher(command, namespace, rate, seconds, env, workdir):
     return result
 
 
+SPEED_CHANGER = r"""
+import sys, time, rclpy
+from std_msgs.msg import Float64
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+rclpy.init()
+node = rclpy.create_node('bench_speed_changer')
+publisher = node.create_publisher(Float64, sys.argv[1], QoSProfile(
+    depth=10, reliability=ReliabilityPolicy.RELIABLE))
+period, speeds, i = float(sys.argv[2]), (1.0, 1.4), 0
+try:
+    while rclpy.ok():
+        publisher.publish(Float64(data=speeds[i % 2]))
+        i += 1
+        time.sleep(period)
+except KeyboardInterrupt:
+    pass
+"""
+
+#: A node process whose gc.freeze() at activation does nothing (to measure what it buys).
+NO_GC_FREEZE = ('import gc, sys; gc.freeze = lambda: None; '
+                'from saddle_planner.node.main import main; sys.exit(main())')
+
+
+def node_variants(rate, executors):
+    """Return {name: command} of the planner node runs (logging on unless said otherwise)."""
+    base = ['--ros-args', '-r', '__ns:=/bench', '-p', f'rate_hz:={rate}', '-p',
+            'initial_speed:=1.2', '-p', 'command_timeout:=0.0']
+    module = [sys.executable, '-m', 'saddle_planner.node.main']
+    cpu = sorted(os.sched_getaffinity(0))[-1]
+    variants = {}
+    for executor in executors:
+        variants[f'planner node, {executor}, log on'] = module + base + [
+            '-p', f'executor:={executor}']
+    variants['planner node, log off'] = module + base + ['-p', 'log.enabled:=false']
+    variants[f'planner node, log on, FIFO 50 + CPU {cpu} + mlockall'] = module + base + [
+        '-p', 'realtime.priority:=50', '-p', f'realtime.cpu:={cpu}', '-p',
+        'realtime.lock_memory:=true']
+    variants['planner node, log on, no gc.freeze'] = [
+        sys.executable, '-c', NO_GC_FREEZE] + base
+    return variants
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     parser.add_argument('--seconds', type=float, default=30.0)
     parser.add_argument('--rates', default='500,1000')
-    parser.add_argument('--executors', default='events,single_threaded')
+    parser.add_argument('--executors', default='single_threaded,events')
+    parser.add_argument('--speed-change', type=float, default=2.0,
+                        help='command 1.0 / 1.4 m/s alternately this often (s); 0: never')
+    parser.add_argument('--only', default='', help='run only node variants containing this')
     args = parser.parse_args()
     env = dict(os.environ, ROS_DOMAIN_ID=os.environ.get('ROS_DOMAIN_ID', '97'),
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
                PYTHONPATH=REPO + os.pathsep + os.environ.get('PYTHONPATH', ''))
+    commit = subprocess.run(['git', 'rev-parse', '--short', 'HEAD'], cwd=REPO,
+                            capture_output=True, text=True).stdout.strip()
     print(f'machine: {os.cpu_count()} cores, {os.uname().release}, Python '
-          f'{sys.version.split()[0]}; {args.seconds:g} s per run')
-    header = (f'{"what":34} {"rate":>8} {"err p50":>8} {"p99":>7} {"max":>7} {"late":>6} '
+          f'{sys.version.split()[0]}; commit {commit}; {args.seconds:g} s per run; speed '
+          f'change every {args.speed_change:g} s')
+    header = (f'{"what":46} {"rate":>8} {"err p50":>8} {"p99":>7} {"max":>7} {"late":>6} '
               f'{"late %":>7} {"CPU %":>6} {"us/tick":>8}')
     print('\nrclpy timer alone (3 s each): period -> achieved rate')
     for period in (0.01, 0.005, 0.002, 0.001):
@@ -172,35 +223,57 @@ def main():
         print(f'  {period * 1e3:5.1f} ms: {achieved:7.1f} Hz (asked {1 / period:6.1f}), '
               f'{1e3 / achieved:.3f} ms per period')
     results = {}
-    with tempfile.TemporaryDirectory() as workdir:
-        for rate in [float(r) for r in args.rates.split(',')]:
-            print(f'\n{rate:g} Hz\n{header}')
-            floor_out = os.path.join(workdir, 'floor.json')
-            subprocess.run([sys.executable, '-c', FLOOR, str(rate), str(args.seconds),
-                            floor_out], check=True)
-            rows = {'floor: python sleep loop, no ROS': dict(
-                figures(json.load(open(floor_out)), rate, args.seconds), cpu_pct=float('nan'),
-                cpu_us_per_tick=float('nan'))}
-            rows['baseline: bare rclpy timer, 3 poses'] = run_publisher(
-                [sys.executable, '-c', BARE, str(rate), '/bare'], '/bare', rate, args.seconds,
-                env, workdir)
-            for executor in args.executors.split(','):
-                rows[f'planner node, {executor} executor'] = run_publisher(
-                    [sys.executable, '-m', 'saddle_planner.node.main', '--ros-args',
-                     '-r', '__ns:=/bench', '-p', f'rate_hz:={rate}', '-p',
-                     f'executor:={executor}', '-p', 'initial_speed:=1.2', '-p',
-                     'command_timeout:=0.0'], '/bench', rate, args.seconds, env, workdir)
-            bare = rows['baseline: bare rclpy timer, 3 poses']['cpu_us_per_tick']
-            for name, row in rows.items():
-                print(f'{name:34} {row["rate"]:8.1f} {row["p50_ms"]:8.3f} {row["p99_ms"]:7.3f} '
-                      f'{row["max_ms"]:7.2f} {row["late"]:6d} {row["late_pct"]:7.3f} '
-                      f'{row["cpu_pct"]:6.1f} {row["cpu_us_per_tick"]:8.1f}')
-            for name, row in rows.items():
-                if name.startswith('planner'):
-                    print(f'  {name}: CPU per tick {row["cpu_us_per_tick"] / bare:.2f}x the bare '
-                          f'timer; late {row["late_pct"]:.3f} % vs floor '
-                          f'{rows["floor: python sleep loop, no ROS"]["late_pct"]:.3f} %')
-            results[rate] = rows
+    changer = None
+    if args.speed_change > 0:
+        changer = subprocess.Popen([sys.executable, '-c', SPEED_CHANGER, '/bench/target_speed',
+                                    str(args.speed_change)], env=env)
+    try:
+        with tempfile.TemporaryDirectory() as workdir:
+            for rate in [float(r) for r in args.rates.split(',')]:
+                print(f'\n{rate:g} Hz\n{header}')
+                floor_out = os.path.join(workdir, 'floor.json')
+                subprocess.run([sys.executable, '-c', FLOOR, str(rate), str(args.seconds),
+                                floor_out], check=True)
+                floor_name, bare_name = ('floor: python sleep loop, no ROS',
+                                         'baseline: bare rclpy timer, 3 poses')
+                rows = {floor_name: dict(
+                    figures(json.load(open(floor_out)), rate, args.seconds),
+                    cpu_pct=float('nan'), cpu_us_per_tick=float('nan'))}
+                rows[bare_name] = run_publisher(
+                    [sys.executable, '-c', BARE, str(rate), '/bare'], '/bare', rate,
+                    args.seconds, env, workdir)
+                for name, command in node_variants(rate, args.executors.split(',')).items():
+                    if args.only in name:
+                        rows[name] = run_publisher(command, '/bench', rate, args.seconds, env,
+                                                   workdir)
+                for name, row in rows.items():
+                    print(f'{name:46} {row["rate"]:8.1f} {row["p50_ms"]:8.3f} '
+                          f'{row["p99_ms"]:7.3f} {row["max_ms"]:7.2f} {row["late"]:6d} '
+                          f'{row["late_pct"]:7.3f} {row["cpu_pct"]:6.1f} '
+                          f'{row["cpu_us_per_tick"]:8.1f}')
+                bare, floor = rows[bare_name], rows[floor_name]
+                print(f'  targets: late <= 1.5x bare ({1.5 * bare["late_pct"]:.3f} %) and <= '
+                      f'floor + 0.1 pp ({floor["late_pct"] + 0.1:.3f} %)')
+                for name, row in rows.items():
+                    if name.startswith('planner'):
+                        ratio = row['late_pct'] / bare['late_pct'] if bare['late_pct'] else \
+                            float('inf')
+                        print(f'  {name}: late {row["late_pct"]:.3f} % = {ratio:.2f}x bare, '
+                              f'floor {"+" if row["late_pct"] >= floor["late_pct"] else "-"}'
+                              f'{abs(row["late_pct"] - floor["late_pct"]):.3f} pp; CPU per '
+                              f'tick {row["cpu_us_per_tick"] / bare["cpu_us_per_tick"]:.2f}x '
+                              f'bare')
+                on = rows.get(f'planner node, {args.executors.split(",")[0]}, log on')
+                off = rows.get('planner node, log off')
+                if on and off:
+                    print(f'  logging costs {on["cpu_pct"] - off["cpu_pct"]:+.1f} CPU points '
+                          f'({100 * (on["cpu_pct"] / off["cpu_pct"] - 1):+.1f} % of the node) '
+                          f'and {on["late_pct"] - off["late_pct"]:+.3f} pp late ticks')
+                results[rate] = rows
+    finally:
+        if changer is not None:
+            changer.send_signal(signal.SIGINT)
+            changer.wait(10)
     return results
 
 

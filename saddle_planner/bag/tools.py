@@ -154,7 +154,8 @@ def replan(path):
         if key == 'activation':
             origin = message.sec * 1_000_000_000 + message.nanosec
         elif key == 'applied':
-            planner.command(message.data)
+            planner.command(message.data,
+                            None if origin is None else (log_time - origin) * 1e-9)
         elif origin is not None:
             stamp = message.header.stamp.sec * 1_000_000_000 + message.header.stamp.nanosec
             row, _ = planner.sample((stamp - origin) * 1e-9)

@@ -4,6 +4,12 @@ The step planner: a world-frame sequence of steps fed by a commanded speed.
 Stateful but pure (no ROS, no clock): the caller passes times. A command takes effect at the
 next step boundary (at once when standing). Each step is planned once, vectorised, on a fixed
 grid; a sample is a linear lookup into that grid, cheap enough for a 1 kHz control loop.
+
+Planning and sampling are split so that they can run on different threads: the planner keeps an
+immutable `Plan` (the segment under way and the one after it, planned ahead) and replaces it
+whole, by one attribute assignment, whenever a command or a boundary changes it. A `Playhead`
+samples a plan and never plans: when it passes into the next segment it says so, and the
+planner (on another thread, or at once in `StepPlanner.sample`) plans the one after.
 """
 
 from collections import OrderedDict
@@ -18,6 +24,11 @@ from .step import (CHANNELS, COM_X, CYCLE, GaitEnd, LEFT, LEFT_X, LEFT_Y, RIGHT_
 from .subject import SubjectParameters
 
 ACCEPTED, CLAMPED, REJECTED = 'accepted', 'clamped', 'rejected'
+#: How long before a segment starts a command may still change it (s), when the planner runs
+#: beside a real-time playhead: longer than any planning takes (0.2-2.4 ms measured), so the
+#: playhead has never entered the segment a command replaces. A command closer to the boundary
+#: takes effect one step later; a start from standing begins this long after the command.
+HANDOVER_MARGIN = 0.02
 
 
 @dataclass(frozen=True)
@@ -34,6 +45,9 @@ class PlannerOptions:
     sample_rate: float = 1000.0
     #: Support foot of the first step from standing.
     first_support: int = LEFT
+    #: How long before a planned segment starts a command may still replace it (s): 0 where
+    #: sampling runs on the planner's thread, HANDOVER_MARGIN beside a real-time playhead.
+    handover_margin: float = 0.0
 
     def __post_init__(self):
         for name in ('min_speed', 'max_speed'):
@@ -48,6 +62,9 @@ class PlannerOptions:
         if not (isinstance(self.sample_rate, float) and 50.0 <= self.sample_rate <= 10000.0):
             raise ValueError(
                 f'sample_rate: {self.sample_rate!r}; allowed: a float in [50, 10000] Hz')
+        if not (isinstance(self.handover_margin, float) and 0.0 <= self.handover_margin <= 1.0):
+            raise ValueError(f'handover_margin: {self.handover_margin!r}; allowed: a float in '
+                             f'[0, 1] s')
         if self.first_support not in (LEFT, -LEFT):
             raise ValueError(f'first_support: {self.first_support!r}; allowed: 1 (left), -1')
 
@@ -141,6 +158,57 @@ class Standing:
         return self.row.copy(), STANDING
 
 
+@dataclass(frozen=True)
+class Plan:
+    """What a playhead plays: the segment under way and, planned ahead, the one after it."""
+
+    current: object             # PlannedStep or Standing
+    upcoming: object = None     # PlannedStep, Standing after a stop, or None (standing)
+
+
+class Playhead:
+    """
+    The sampling side of the hand-over: plays segments of the latest plan, never plans.
+
+    It moves into `plan.upcoming` once its start time has come, and only from the segment it is
+    playing: a plan made before the playhead entered a segment (its `current` is an older one)
+    is not followed, so a segment is never swapped while it plays. Past the end of the last
+    planned segment it holds that segment's end and counts the tick in `starved`. A first step
+    from standing that it reaches more than LATE_START after its start (the clock jumped, e.g.
+    simulated time arriving) is not entered part-way: it keeps standing and asks for the start
+    to be planned again from its time.
+    """
+
+    #: How late a playhead may still enter a first step from standing (s).
+    LATE_START = 0.02
+
+    def __init__(self):
+        self.playing = None
+        self.starved = 0
+
+    def sample(self, plan, t):
+        """
+        Return (channels, phase code, event) at time `t`.
+
+        event: None, the segment entered at this sample, or (a float) the time from which a
+        late start from standing must be planned again.
+        """
+        playing, event = self.playing, None
+        if playing is None:
+            playing = self.playing = event = plan.current
+        if plan.current is playing:
+            following = plan.upcoming
+            if following is not None and t >= following.start_time:
+                if isinstance(playing, Standing) and t > following.start_time + self.LATE_START:
+                    event = float(t)
+                else:
+                    playing = self.playing = event = following
+        if t > playing.end_time:
+            self.starved += 1
+        row, phase = playing.lookup(t)
+        return row, phase, event
+
+
 class StepPlanner:
     """Plans steps as time passes; see module docstring."""
 
@@ -151,9 +219,13 @@ class StepPlanner:
         self.min_speed, self.max_speed, self.limit_notes = self._speed_limits()
         width = subject.step_width(self.min_speed)
         self.current = Standing(subject, start_time, start_x, width / 2.0, -width / 2.0)
+        self.upcoming = None
+        #: The latest plan, replaced whole (never mutated) so another thread can read it.
+        self.plan = Plan(self.current)
         self.target_speed = 0.0
         self.step_count = 0
-        self._preview = None
+        self._time = start_time             # the latest time the planner was told of
+        self._playhead = Playhead()         # sample()'s own, for use on one thread
 
     def _speed_limits(self):
         """
@@ -186,7 +258,8 @@ class StepPlanner:
                          f'{high:.3f} m/s: {self.feasible.reason_high}')
         return max(want_low, low), min(want_high, high), notes
 
-    def set_limits(self, min_speed=None, max_speed=None, max_speed_change_per_step=None):
+    def set_limits(self, min_speed=None, max_speed=None, max_speed_change_per_step=None,
+                   now=None):
         """Change the speed limits: the target is re-clamped, the next step obeys them."""
         options = replace(self.options, min_speed=min_speed, max_speed=max_speed,
                           max_speed_change_per_step=(max_speed_change_per_step or
@@ -199,12 +272,20 @@ class StepPlanner:
             self.options, self.min_speed, self.max_speed, self.limit_notes = previous
             raise
         if self.target_speed > 0.0:
-            self.command(self.target_speed)
+            self.command(self.target_speed, now)
+            self._replan(self._time if now is None else now, self.options.handover_margin)
         return self.limit_notes
 
     # ---- commands --------------------------------------------------------------------
-    def command(self, speed) -> CommandResult:
-        """Set the target speed (m/s, 0 = stop); takes effect at the next step boundary."""
+    def command(self, speed, now=None) -> CommandResult:
+        """
+        Set the target speed (m/s, 0 = stop) and plan the next segment for it.
+
+        It takes effect at the next step boundary, or, from standing, `handover_margin` after
+        `now` (the command's time; default: the latest time the planner was told of). A next
+        step that starts sooner than `handover_margin` after `now` is kept, and the command
+        takes effect one step later.
+        """
         if isinstance(speed, bool) or not isinstance(speed, (int, float)):
             return CommandResult(math.nan, self.target_speed, REJECTED,
                                  f'speed: {speed!r} is not a number')
@@ -218,12 +299,14 @@ class StepPlanner:
                                  f'speed: {speed!r} m/s is negative; backward walking is not '
                                  f'modelled; allowed: 0 (stop) or '
                                  f'{self.min_speed:.3f}-{self.max_speed:.3f} m/s')
-        self._preview = None
+        applied = 0.0 if speed == 0.0 else min(max(speed, self.min_speed), self.max_speed)
+        previous, self.target_speed = self.target_speed, applied
+        when = self._time if now is None else now
+        self._time = max(self._time, when)
+        if applied != previous:             # the same speed again plans nothing
+            self._replan(when, self.options.handover_margin)
         if speed == 0.0:
-            self.target_speed = 0.0
             return CommandResult(speed, 0.0, ACCEPTED)
-        applied = min(max(speed, self.min_speed), self.max_speed)
-        self.target_speed = applied
         if applied != speed:
             edge = 'below the minimum' if speed < applied else 'above the maximum'
             return CommandResult(speed, applied, CLAMPED,
@@ -231,30 +314,58 @@ class StepPlanner:
                                  f'(allowed {self.min_speed:.3f}-{self.max_speed:.3f} m/s)')
         return CommandResult(speed, applied, ACCEPTED)
 
-    # ---- sampling --------------------------------------------------------------------
+    # ---- sampling and the hand-over ---------------------------------------------------
     def sample(self, t: float):
         """Channels (16-vector, see step.CHANNELS) and phase code at time `t` (s)."""
+        self._time = max(self._time, t)
         while True:         # settle fully, so that sampling twice at t changes nothing
-            if isinstance(self.current, Standing):
-                if self.target_speed <= 0.0:
-                    break
-                self._advance(t)
-            elif t >= self.current.end_time:
-                self._advance(self.current.end_time)
-            else:
-                break
-        return self.current.lookup(t)
+            row, phase, event = self._playhead.sample(self.plan, t)
+            if event is None or event is self.current:
+                return row, phase
+            self.handle(event)
+
+    def handle(self, event):
+        """Act on a Playhead's event: a segment it entered, or the time of a late start."""
+        if isinstance(event, float):
+            self.start_late(event)
+        else:
+            self.entered(event)
+
+    def start_late(self, now):
+        """Plan the first step from standing again, from `now` (the playhead came late)."""
+        if isinstance(self.current, Standing) and self.upcoming is not None and \
+                self.upcoming.start_time < now:
+            self._time = max(self._time, now)
+            self._replan(now, self.options.handover_margin)
+
+    def entered(self, segment):
+        """Take note that a playhead has moved into `segment`; plan the one after it."""
+        if segment is self.current:
+            return
+        self.current = segment
+        if isinstance(segment, PlannedStep):
+            self.step_count += 1
+        self._time = max(self._time, segment.start_time)
+        self.upcoming = None                # the one entered; plan the one after it
+        self._replan(segment.start_time, self.options.handover_margin)
+
+    def _replan(self, now, margin=0.0):
+        """Plan the segment after the current one for the target speed; publish the plan."""
+        current = self.current
+        if isinstance(current, Standing):
+            following = (self._next_after(current, self.target_speed, now + margin)
+                         if self.target_speed > 0.0 else None)
+        elif self.upcoming is not None and self.upcoming.start_time < now + margin:
+            return              # too close to the boundary to change: one step later
+        else:
+            following = self._next_after(current, self.target_speed, current.end_time)
+        self.upcoming = following
+        self.plan = Plan(current, following)
 
     @property
     def walking(self) -> bool:
-        """Whether the planner is in a step (not standing)."""
-        return isinstance(self.current, PlannedStep)
-
-    def _advance(self, now):
-        self.current = self._next_after(self.current, self.target_speed, now)
-        self._preview = None
-        if isinstance(self.current, PlannedStep):
-            self.step_count += 1
+        """Whether the planner is in a step or has one planned (not standing still)."""
+        return isinstance(self.current, PlannedStep) or isinstance(self.upcoming, PlannedStep)
 
     def _next_after(self, current, target, now):
         """Plan the step (or standing) that follows `current` under the target speed."""
@@ -290,10 +401,6 @@ class StepPlanner:
         return GaitEnd.walking(gait_parameters(self.subject, speed, self.options.gait))
 
     def preview(self):
-        """Return the step that would follow the current one under this command, or None."""
-        if not self.walking:
-            return None
-        if self._preview is None:
-            following = self._next_after(self.current, self.target_speed, self.current.end_time)
-            self._preview = following if isinstance(following, PlannedStep) else False
-        return self._preview or None
+        """Return the planned-ahead step that follows the current one, or None."""
+        following = self.plan.upcoming
+        return following if isinstance(following, PlannedStep) else None

@@ -13,6 +13,7 @@ import re
 
 from ..model import GaitOptions, PlannerOptions, SubjectError, SubjectParameters
 from ..model.gait import A_Y_LAWS
+from ..model.planner import HANDOVER_MARGIN
 from ..model.subject import NODE_NAME, RANGES as SUBJECT_RANGES, read_parameter_document
 
 EXECUTORS = ('single_threaded', 'events')
@@ -101,6 +102,16 @@ SPECS = _subject_specs() + [
          0.0, 1e6),
     Spec('log.flush_period', 0.25, 'flush and rewrite metadata.yaml this often (s): the most '
          'a crash can lose', True, 0.05, 0.5),
+    Spec('realtime.priority', 0, 'SCHED_FIFO priority of the tick thread (1-98); 0: the '
+         'normal scheduler. Needs CAP_SYS_NICE or an rtprio limit; refused with a warning '
+         'where the OS does not allow it', True, 0, 98),
+    Spec('realtime.cpu', -1, 'pin the tick thread to this CPU; -1: any CPU', True, -1, 1023),
+    Spec('realtime.lock_memory', False, 'lock the process memory (mlockall) so that no page '
+         'fault stalls a tick; refused with a warning where not permitted'),
+    Spec('diagnostics.window', 5.0, 'diagnostics report the achieved rate and late ticks over '
+         'this last window (s)', False, 1.0, 600.0),
+    Spec('diagnostics.late_warn_percent', 1.0, 'diagnostics WARN when more than this % of '
+         'ticks in the window were late (more than one period)', False, 0.0, 100.0),
 ]
 SPEC_BY_NAME = {spec.name: spec for spec in SPECS}
 
@@ -285,6 +296,35 @@ def check_parameter_files(argv):
 
 
 @dataclass(frozen=True)
+class LogOptions:
+    """The `log.*` parameters."""
+
+    enabled: bool
+    directory: str
+    required: bool
+    max_bag_size: int
+    max_bag_duration: float
+    flush_period: float
+
+
+@dataclass(frozen=True)
+class RealtimeOptions:
+    """The `realtime.*` parameters: what the tick thread and process ask of the OS."""
+
+    priority: int
+    cpu: int
+    lock_memory: bool
+
+
+@dataclass(frozen=True)
+class DiagnosticsOptions:
+    """The `diagnostics.*` parameters."""
+
+    window: float
+    late_warn_percent: float
+
+
+@dataclass(frozen=True)
 class Settings:
     """Everything the node needs, validated, from its parameter values."""
 
@@ -299,11 +339,19 @@ class Settings:
     visualization_rate_hz: float
     status_period: float
     executor: str
-    log: dict
+    log: LogOptions
+    realtime: RealtimeOptions
+    diagnostics: DiagnosticsOptions
 
 
 def settings_from(values):
-    """Build Settings from a {name: value} mapping; raise ValueError naming the parameter."""
+    """
+    Build Settings from a {name: value} mapping; raise ValueError naming the parameter.
+
+    A parameter missing from the mapping (a bag recorded before it existed) takes its default.
+    """
+    values = {**{spec.name: spec.default for spec in SPECS if not spec.name.startswith(
+        'subject.')}, **values}
     for name, value in values.items():
         spec = SPEC_BY_NAME.get(name)
         problem = spec and check_value(spec, value)
@@ -319,11 +367,17 @@ def settings_from(values):
                          acceleration_margin=values['acceleration_margin']),
         min_speed=values['min_speed'] or None, max_speed=values['max_speed'] or None,
         max_speed_change_per_step=values['max_speed_change_per_step'],
-        sample_rate=1000.0)
-    return Settings(subject, planner, values['rate_hz'], values['frame_id'],
-                    values['initial_speed'], values['command_timeout'],
-                    values['max_command_rate'], values['cycle_rate_hz'],
-                    values['visualization_rate_hz'], values['status_period'],
-                    values['executor'],
-                    {name[4:]: value for name, value in values.items()
-                     if name.startswith('log.')})
+        sample_rate=1000.0, handover_margin=HANDOVER_MARGIN)
+
+    def section(kind, prefix):
+        return kind(**{name[len(prefix):]: value for name, value in values.items()
+                       if name.startswith(prefix)})
+    return Settings(
+        subject=subject, planner=planner, rate_hz=values['rate_hz'],
+        frame_id=values['frame_id'], initial_speed=values['initial_speed'],
+        command_timeout=values['command_timeout'], max_command_rate=values['max_command_rate'],
+        cycle_rate_hz=values['cycle_rate_hz'],
+        visualization_rate_hz=values['visualization_rate_hz'],
+        status_period=values['status_period'], executor=values['executor'],
+        log=section(LogOptions, 'log.'), realtime=section(RealtimeOptions, 'realtime.'),
+        diagnostics=section(DiagnosticsOptions, 'diagnostics.'))

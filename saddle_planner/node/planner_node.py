@@ -1,9 +1,12 @@
 """
 The managed `saddle_planner` node: wires parameters, topics, timers and logging to the core.
 
-The per-tick path only samples the planned step at the clock's current time and fills reused
-messages; a step is planned once, when the tick passes its end. Everything else (diagnostics,
-visualisation, the command timeout, status) runs on a slow housekeeping timer.
+Three threads share the planner. The tick thread only samples the latest immutable plan at the
+clock's time (`Playhead`: no lock, no planning) and publishes reused messages. Commands plan on
+the executor's thread and the segment after each boundary is planned on the planning thread
+(`PlanAhead`), both under `_plan_lock`, which the tick never takes. Everything else
+(diagnostics, visualisation, the command timeout, status) runs on a slow housekeeping timer, and
+the session bag is written by a child process.
 """
 
 from dataclasses import replace
@@ -26,13 +29,16 @@ from std_msgs.msg import Float64, UInt8
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import Marker, MarkerArray
 
+from . import health, realtime
 from .fast_cdr import PoseStampedCdr
 from .parameters import check_value, settings_from, SPEC_BY_NAME, SPECS
+from .plan_ahead import PlanAhead
 from .session_log import SessionLog
 from .ticker import Ticker
 from .. import __version__
 from ..bag.writer import BagError
-from ..model import PHASE_NAMES, StepPlanner
+from ..model import PHASE_NAMES, PlannedStep, StepPlanner
+from ..model.planner import Playhead
 from ..model.step import COM_X, COM_Y, COM_Z, LEFT_PITCH, LEFT_X, RIGHT_PITCH, RIGHT_X, SPEED
 
 NODE_NAME = 'saddle_planner'
@@ -80,6 +86,10 @@ class Counters:
         self.timeouts = 0
 
 
+DIAGNOSTIC_LEVELS = {health.OK: DiagnosticStatus.OK, health.WARN: DiagnosticStatus.WARN,
+                     health.ERROR: DiagnosticStatus.ERROR}
+
+
 class PlannerNode(LifecycleNode):
     """Target speed in; CoM and foot PoseStamped setpoints out (see README interface table)."""
 
@@ -94,10 +104,13 @@ class PlannerNode(LifecycleNode):
         self.settings = None
         self.planner = None
         self._ticker = None
+        self._playhead = None
+        self._plan_ahead = None
+        self._health = None
         self._start_timer = None
         self._housekeeping_timer = None
         self.log = None
-        self._lock = threading.Lock()      # the planner is shared by the tick thread
+        self._plan_lock = threading.Lock()   # planning: executor and planning thread, not tick
         self._counters = Counters()
         self._warned = {}
 
@@ -141,10 +154,19 @@ class PlannerNode(LifecycleNode):
         try:
             settings = settings_from(self.parameter_values())
             planner = StepPlanner(settings.subject, settings.planner)
+            problem = realtime.check_cpu(settings.realtime.cpu)
+            if problem:
+                raise ValueError(problem)
         except ValueError as error:
             self.get_logger().error(f'configure failed: {error}')
             return TransitionCallbackReturn.FAILURE
         self.settings, self.planner = settings, planner
+        if settings.realtime.lock_memory:
+            warning = realtime.lock_memory()
+            if warning:
+                self.get_logger().warning(warning)
+            else:
+                self.get_logger().info('realtime.lock_memory: process memory locked (mlockall)')
         source = self.parameter_sources.get('subject.body_height')
         self.get_logger().info(
             f'subject {settings.subject.name!r} (h = {settings.subject.body_height:g} m) from '
@@ -152,13 +174,13 @@ class PlannerNode(LifecycleNode):
         for note in planner.limit_notes:
             self.get_logger().warning(note)
         self._create_entities()
-        if settings.log['enabled']:
+        if settings.log.enabled:
             try:
                 self.log = SessionLog(settings, self.parameter_values(), self._logged_topics(),
                                       self.get_fully_qualified_name())
                 self.get_logger().info(f'logging the session to {self.log.directory}')
             except (BagError, OSError) as error:
-                if settings.log['required']:
+                if settings.log.required:
                     self.get_logger().error(f'configure failed: {error}')
                     self._destroy_entities()
                     return TransitionCallbackReturn.FAILURE
@@ -230,21 +252,38 @@ class PlannerNode(LifecycleNode):
         self._last_command_ns = None
         self._timed_out = False
         self._command_window = (0, 0)
-        self._next_visual_ns = self._next_diagnostics_ns = self._next_status_ns = 0
-        self._period_start_ns = self._origin_ns
-        self._period_counts = (0, 0)
-        self._achieved_rate = 0.0
-        self._period_late = 0
+        self._next_visual_ns = self._next_status_ns = 0
+        self._next_diagnostics_ns = self._origin_ns + 1_000_000_000   # once ticks have run
+        self._health = health.HealthWindow(settings.diagnostics.window,
+                                           settings.diagnostics.late_warn_percent,
+                                           1.0 / settings.rate_hz)
+        self._last_health = None
+        self._playhead = Playhead()
+        self._plan_ahead = PlanAhead(self.planner, self._plan_lock, self._on_plan_error)
         if settings.initial_speed > 0.0:
             self._command(settings.initial_speed, 'initial_speed')
         gc.collect()
         gc.freeze()        # no full collections of start-up objects while walking (rclpy notes)
-        self._ticker = Ticker(1.0 / settings.rate_hz, self._tick)
+        self._ticker = Ticker(1.0 / settings.rate_hz, self._tick,
+                              on_start=self._configure_tick_thread)
         # The tick thread starts from the executor once this transition has completed, so no
         # tick ever runs in a half-activated node.
         self._start_timer = self.create_timer(0.0, self._start_ticking)
         self._housekeeping_timer = self.create_timer(1.0 / HOUSEKEEPING_HZ, self._housekeeping)
         return TransitionCallbackReturn.SUCCESS
+
+    def _configure_tick_thread(self):
+        """Apply the realtime.* scheduling to the tick thread (runs on it, before it ticks)."""
+        options = self.settings.realtime
+        for warning in realtime.configure_thread(options.priority, options.cpu):
+            self.get_logger().warning(warning)
+        if options.priority or options.cpu >= 0:
+            policy, priority, cpus = realtime.thread_policy()
+            self.get_logger().info(f'tick thread: {policy} priority {priority} on CPU '
+                                   f'{",".join(map(str, cpus))}')
+
+    def _on_plan_error(self, error):
+        self._warn_throttled('plan', f'planning the next step failed: {error!r}')
 
     def _start_ticking(self):
         if self._start_timer is not None:
@@ -318,6 +357,9 @@ class PlannerNode(LifecycleNode):
     def _destroy_timers(self):
         if self._ticker is not None:
             self._ticker.stop()
+        if self._plan_ahead is not None:
+            self._plan_ahead.stop()
+            self._plan_ahead = None
         for timer in (self._housekeeping_timer, self._start_timer):
             if timer is not None:
                 self.destroy_timer(timer)
@@ -340,10 +382,12 @@ class PlannerNode(LifecycleNode):
     # ---- the per-tick path ---------------------------------------------------------------
     def _tick(self):
         try:
-            with self._lock:      # clock read inside: commands and ticks order by time
-                now = self.get_clock().now()
-                now_ns = now.nanoseconds
-                row, phase = self.planner.sample((now_ns - self._origin_ns) * 1e-9)
+            now = self.get_clock().now()
+            now_ns = now.nanoseconds
+            row, phase, event = self._playhead.sample(
+                self.planner.plan, (now_ns - self._origin_ns) * 1e-9)
+            if event is not None:
+                self._plan_ahead.notify(event)          # planned on the planning thread
             values = row.tolist()
             stamp = now.to_msg()
             com, left, right = self._com_msg, self._left_msg, self._right_msg
@@ -417,10 +461,15 @@ class PlannerNode(LifecycleNode):
         except Exception as error:
             self._warn_throttled('receive', f'{source}: command not handled: {error!r}')
 
+    def _plan_time(self):
+        """Return the plan's time now (s since activation), or None before any activation."""
+        origin = getattr(self, '_origin_ns', None)
+        return None if origin is None else (self.get_clock().now().nanoseconds - origin) * 1e-9
+
     def _command(self, value, source):
-        with self._lock:
+        with self._plan_lock:
             now_ns = self.get_clock().now().nanoseconds
-            result = self.planner.command(value)
+            result = self.planner.command(value, (now_ns - self._origin_ns) * 1e-9)
             if self.log is not None and result.status != 'rejected':
                 self.log.write(self.log.applied_topic, Float64(data=result.applied), now_ns)
         if result.status == 'rejected':
@@ -485,10 +534,9 @@ class PlannerNode(LifecycleNode):
         path.header.frame_id = self.settings.frame_id
         path.header.stamp = now.to_msg()
         markers = MarkerArray()
-        with self._lock:
-            steps = [planner.current, planner.preview()] if planner.walking else []
-        for planned in steps:
-            if planned is None:
+        plan = planner.plan                      # the immutable plan the tick plays
+        for planned in (plan.current, plan.upcoming):
+            if not isinstance(planned, PlannedStep):
                 continue
             stride = max(1, len(planned.times) // 25)
             for tau, row in zip(planned.times[::stride], planned.values[::stride]):
@@ -518,14 +566,19 @@ class PlannerNode(LifecycleNode):
 
     def status_values(self):
         """Return the current gait figures for diagnostics and the status line."""
-        planner, counters = self.planner, self._counters
+        planner, counters, judged = self.planner, self._counters, self._last_health
         row = getattr(self, '_row', None)
         phase = PHASE_NAMES[self._last_phase] if self._last_phase >= 0 else 'none'
+        writer = self.log.writer if self.log else None
         return {
-            'achieved_rate_hz': self._achieved_rate,
+            'achieved_rate_hz': judged.achieved_rate_hz if judged else 0.0,
+            'late_ticks_percent_window': judged.late_percent if judged else 0.0,
+            'window_s': judged.window_s if judged else 0.0,
             'late_ticks': self._ticker.late,
-            'late_ticks_last_period': self._period_late,
+            'ticks': self._ticker.ticks,
+            'plan_not_ready_ticks': self._playhead.starved,
             'tick_errors': counters.tick_errors,
+            'planning_errors': self._plan_ahead.errors if self._plan_ahead else 0,
             'rejected_commands': counters.rejected,
             'clamped_commands': counters.clamped,
             'flood_dropped_commands': counters.flood_dropped,
@@ -543,36 +596,34 @@ class PlannerNode(LifecycleNode):
             'rate_hz': self.settings.rate_hz,
             'version': __version__,
             'log_directory': self.log.directory if self.log else 'not logging',
-            'log_messages': self.log.writer.written if self.log else 0,
-            'log_dropped': self.log.writer.dropped if self.log else 0,
-            'log_error': (self.log.writer.error or 'none') if self.log else 'none',
+            'log_writer_pid': writer.pid if writer else 0,
+            'log_messages': writer.written if writer else 0,
+            'log_dropped': writer.dropped if writer else 0,
+            'log_error': (writer.error or 'none') if writer else 'none',
         }
 
     def _publish_diagnostics(self, now):
-        counters, ticker = self._counters, self._ticker
-        elapsed = max((now.nanoseconds - self._period_start_ns) * 1e-9, 1e-9)
-        ticks, late = self._period_counts
-        self._achieved_rate = (ticker.ticks - ticks) / elapsed
-        self._period_late = ticker.late - late
-        self._period_counts = (ticker.ticks, ticker.late)
+        counters, ticker, writer = self._counters, self._ticker, (
+            self.log.writer if self.log else None)
+        log_error = None
+        if writer is not None and writer.error:
+            log_error = f'{writer.error}; {writer.dropped} messages not logged'
+            self._warn_throttled('log', f'LOGGING FAILED: {log_error}', 10.0)
+        self._last_health = judged = self._health.assess(
+            health.Counters(time=time.monotonic(), ticks=ticker.ticks, late=ticker.late,
+                            starved=self._playhead.starved, tick_errors=counters.tick_errors,
+                            plan_errors=self._plan_ahead.errors if self._plan_ahead else 0,
+                            rejected=counters.rejected, flood_dropped=counters.flood_dropped,
+                            timeouts=counters.timeouts),
+            ticker.last_tick if ticker.started else None,
+            planning_alive=self._plan_ahead is not None and self._plan_ahead.alive,
+            log_error=log_error)
         values = self.status_values()
         status = DiagnosticStatus(name=f'{NODE_NAME}: gait', hardware_id=values['subject'])
-        problems = []
-        if values['late_ticks_last_period']:
-            problems.append(f'{values["late_ticks_last_period"]} late ticks')
-        if counters.tick_errors:
-            problems.append(f'{counters.tick_errors} tick errors')
-        if counters.rejected or counters.flood_dropped:
-            problems.append('commands rejected')
-        level = DiagnosticStatus.WARN if problems else DiagnosticStatus.OK
-        if self.log is not None and self.log.writer.error:
-            problems.insert(0, f'LOGGING FAILED: {self.log.writer.error}; '
-                               f'{self.log.writer.dropped} messages not logged')
-            level = DiagnosticStatus.ERROR
-            self._warn_throttled('log', problems[0], 10.0)
-        status.level = level
-        status.message = '; '.join(problems) or (
-            f'{values["phase"]} at {values["step_speed"]:.2f} m/s')
+        status.level = DIAGNOSTIC_LEVELS[judged.level]
+        status.message = '; '.join(judged.problems) or (
+            f'{values["phase"]} at {values["step_speed"]:.2f} m/s, '
+            f'{values["achieved_rate_hz"]:.1f} Hz')
         status.values = [KeyValue(key=k, value=f'{v:.4g}' if isinstance(v, float) else str(v))
                          for k, v in values.items()]
         array = DiagnosticArray()
@@ -581,7 +632,6 @@ class PlannerNode(LifecycleNode):
         self.diagnostics_pub.publish(array)
         if self.log is not None:
             self.log.write(self.diagnostics_pub.topic_name, array, now.nanoseconds)
-        self._period_start_ns = now.nanoseconds
 
     def _print_status(self):
         values = self.status_values()
@@ -617,10 +667,10 @@ class PlannerNode(LifecycleNode):
                       for name in ('min_speed', 'max_speed', 'max_speed_change_per_step')}
             merged.update(limits)
             try:
-                with self._lock:
-                    notes = self.planner.set_limits(merged['min_speed'] or None,
-                                                    merged['max_speed'] or None,
-                                                    merged['max_speed_change_per_step'])
+                with self._plan_lock:
+                    notes = self.planner.set_limits(
+                        merged['min_speed'] or None, merged['max_speed'] or None,
+                        merged['max_speed_change_per_step'], now=self._plan_time())
             except ValueError as error:
                 return SetParametersResult(successful=False, reason=str(error))
             for note in notes:

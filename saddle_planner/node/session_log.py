@@ -1,4 +1,8 @@
-"""The node's session log: which topics go into the bag, with what QoS and metadata."""
+"""
+The node's session log: which topics go into the bag, with what QoS and metadata.
+
+The bag is written by a child process (bag/writer_process.py), off the tick thread's GIL.
+"""
 
 import json
 import os
@@ -10,7 +14,8 @@ import yaml
 
 from .. import __version__
 from ..bag.definitions import qos_dict
-from ..bag.writer import BagWriter, Topic
+from ..bag.writer import Topic
+from ..bag.writer_process import BagWriterProcess
 
 APPLIED_COMMAND = 'applied_command'    # every speed the planner was given, as it took it
 ACTIVATION = 'activation'              # the plan's time origin at each activation
@@ -34,12 +39,12 @@ def offered(qos):
 
 
 class SessionLog:
-    """A BagWriter set up for the planner node's topics."""
+    """A bag writer process set up for the planner node's topics."""
 
     def __init__(self, settings, parameters, entities, node_name):
         """`entities`: [(topic name, type name, QoSProfile)]; node_name: fully qualified."""
         options = settings.log
-        directory = options['directory'] or default_directory()
+        directory = options.directory or default_directory()
         self.applied_topic = f'{node_name}/{APPLIED_COMMAND}'
         self.activation_topic = f'{node_name}/{ACTIVATION}'
         topics = [Topic(name, type_name, offered(qos)) for name, type_name, qos in entities]
@@ -51,11 +56,11 @@ class SessionLog:
                   'saddle_planner.parameters': json.dumps(parameters, sort_keys=True)}
         record = {'version': __version__, 'subject': subject['name'],
                   'parameters': json.dumps(parameters, sort_keys=True)}
-        self.writer = BagWriter(directory, topics, custom_data=custom,
-                                mcap_metadata={'saddle_planner': record},
-                                max_bag_size=options['max_bag_size'],
-                                max_bag_duration=options['max_bag_duration'],
-                                flush_period=options['flush_period'])
+        self.writer = BagWriterProcess(directory, topics, custom_data=custom,
+                                       mcap_metadata={'saddle_planner': record},
+                                       max_bag_size=options.max_bag_size,
+                                       max_bag_duration=options.max_bag_duration,
+                                       flush_period=options.flush_period)
         self.directory = self.writer.directory
 
     def write(self, topic, message, time_ns, publish_time_ns=None):

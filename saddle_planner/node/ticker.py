@@ -14,11 +14,15 @@ import time
 class Ticker:
     """Call `function()` every `period` seconds on a daemon thread until stop()."""
 
-    def __init__(self, period, function, name='saddle_planner_tick'):
+    def __init__(self, period, function, name='saddle_planner_tick', on_start=None):
+        """`on_start()` runs first on the new thread (e.g. to set its scheduling)."""
         self.period = period
         self.function = function
+        self.on_start = on_start
         self.ticks = 0
         self.late = 0
+        #: Monotonic time of the latest tick (of creation before the first).
+        self.last_tick = time.monotonic()
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name=name, daemon=True)
 
@@ -45,13 +49,16 @@ class Ticker:
         return self._thread.is_alive() and not self._stop.is_set()
 
     def _run(self):
+        if self.on_start is not None:
+            self.on_start()
         period, stop, sleep, clock = self.period, self._stop, time.sleep, time.monotonic
         deadline = clock()
         while not stop.is_set():
             wait = deadline - clock()
             if wait > 0.0:
                 sleep(wait)
-            lateness = clock() - deadline
+            self.last_tick = woke = clock()
+            lateness = woke - deadline
             if lateness > period:
                 self.late += 1
                 deadline += period * int(lateness / period)
