@@ -17,6 +17,8 @@ from geometry_msgs.msg import PoseStamped
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+from rcl_interfaces.srv import SetParameters
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64
 
@@ -110,6 +112,18 @@ class PlannerProcess:
         return self.process.returncode
 
 
+def set_parameter(probe, name, value):
+    """Set one float or string parameter of the planner in the probe's namespace."""
+    kind = {float: ParameterType.PARAMETER_DOUBLE, str: ParameterType.PARAMETER_STRING}
+    parameter = Parameter(name=name, value=ParameterValue(type=kind[type(value)]))
+    if isinstance(value, float):
+        parameter.value.double_value = value
+    else:
+        parameter.value.string_value = value
+    request = SetParameters.Request(parameters=[parameter])
+    return probe.call(SetParameters, 'saddle_planner/set_parameters', request).results[0]
+
+
 def ensure_rclpy():
     """Initialise rclpy once for the test process."""
     if not rclpy.ok():
@@ -157,4 +171,4 @@ def record_session(root, commands, *ros_args):
 
 
 __all__ = ['ensure_rclpy', 'LATCHED', 'output_once_publishing', 'PlannerProcess', 'Probe',
-           'record_session', 'RELIABLE', 'REPO', 'unique_namespace']
+           'record_session', 'RELIABLE', 'REPO', 'set_parameter', 'unique_namespace']

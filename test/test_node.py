@@ -7,9 +7,7 @@ from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState, GetState
 import numpy as np
 import pytest
-from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
-from rcl_interfaces.srv import SetParameters
-from ros_harness import LATCHED, PlannerProcess
+from ros_harness import LATCHED, PlannerProcess, set_parameter
 from std_msgs.msg import Float64, UInt8
 from std_srvs.srv import Trigger
 
@@ -272,17 +270,6 @@ def test_lifecycle_transitions(probe, start):
     assert change_state(probe, Transition.TRANSITION_CONFIGURE)
     assert change_state(probe, Transition.TRANSITION_INACTIVE_SHUTDOWN)
     assert get_state(probe) == State.PRIMARY_STATE_FINALIZED
-
-
-def set_parameter(probe, name, value):
-    kind = {float: ParameterType.PARAMETER_DOUBLE, str: ParameterType.PARAMETER_STRING}
-    parameter = Parameter(name=name, value=ParameterValue(type=kind[type(value)]))
-    if isinstance(value, float):
-        parameter.value.double_value = value
-    else:
-        parameter.value.string_value = value
-    request = SetParameters.Request(parameters=[parameter])
-    return probe.call(SetParameters, 'saddle_planner/set_parameters', request).results[0]
 
 
 def test_parameters_at_run_time(probe, start):

@@ -19,7 +19,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
 import numpy as np
 import pytest
-from ros_harness import PlannerProcess
+from ros_harness import PlannerProcess, set_parameter
 from saddle_planner.model import PlannedStep, PlannerOptions, Standing, StepPlanner
 from saddle_planner.model.planner import HANDOVER_MARGIN, Playhead
 from saddle_planner.model.step import COM_X, COM_Y, COM_Z, LEFT_X, LEFT_Z, RIGHT_X, RIGHT_Z
@@ -202,6 +202,10 @@ def test_health_errors_name_what_is_wrong():
     assert judged.level == health.ERROR
     assert any('planning thread has stopped' in p for p in judged.problems)
     assert any('2 rejected' in p for p in judged.problems)
+    judged = window.assess(snapshot(9.0, 4400, starved=3, rejected=2), last_tick=9.0,
+                           log_behind='25000 messages wait')
+    assert judged.level == health.WARN
+    assert judged.problems == ('logging falls behind: 25000 messages wait',)
 
 
 # ---- realtime.*, pure -------------------------------------------------------------------------
@@ -323,6 +327,7 @@ def test_a_killed_writer_process_is_an_error_and_setpoints_go_on(tmp_path, probe
         assert writer != process.process.pid
         with open(f'/proc/{writer}/stat') as stream:        # a child of the node
             assert int(stream.read().rsplit(')', 1)[1].split()[1]) == process.process.pid
+        assert os.sched_getscheduler(writer) == os.SCHED_IDLE    # never delays the tick
         os.kill(writer, signal.SIGKILL)
 
         def failed():
@@ -413,9 +418,15 @@ def test_a_healthy_node_reports_ok_over_its_window(tmp_path, probe):
     try:
         assert probe.spin_until(lambda: len(diagnostics) >= 4, 20.0), process.output()
         status, values = latest_status(diagnostics, str(bag))
+        assert set_parameter(probe, 'diagnostics.window', 4.0).successful
+        assert not set_parameter(probe, 'diagnostics.window', 0.5).successful
+        diagnostics.clear()
+        assert probe.spin_until(lambda: len(diagnostics) >= 4, 20.0), process.output()
+        widened = latest_status(diagnostics, str(bag))[1]
     finally:
         assert process.stop() == 0, process.output()
     assert status.level == DiagnosticStatus.OK, status.message
     assert float(values['achieved_rate_hz']) == pytest.approx(200.0, rel=0.05)
     assert float(values['window_s']) == pytest.approx(2.0, abs=0.2)
     assert 'm/s' in status.message and 'Hz' in status.message
+    assert float(widened['window_s']) == pytest.approx(4.0, abs=0.2)   # changed at run time

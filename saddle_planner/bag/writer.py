@@ -21,6 +21,8 @@ from .definitions import full_definition, qos_dict, type_hash
 ROS_DISTRO = 'jazzy'
 _DUMPER = getattr(yaml, 'CSafeDumper', yaml.SafeDumper)
 QUEUE_LIMIT = 200_000
+#: Longest the writer thread sleeps with messages queued (s).
+WAKE_PERIOD = 0.05
 
 
 class BagError(OSError):
@@ -77,6 +79,7 @@ class BagWriter:
         self._writer = self._stream = None
         self._first_ns = self._last_ns = None
         self._closing = threading.Event()
+        self._wake = threading.Event()
         self._open_file()
         self._write_metadata_yaml()
         self._thread = threading.Thread(target=self._run, name='saddle_planner_bag',
@@ -95,9 +98,14 @@ class BagWriter:
         self._queue.append((topic, data, log_time_ns,
                             log_time_ns if publish_time_ns is None else publish_time_ns))
 
+    def wake(self):
+        """Have the writer thread write what is queued now (it wakes at least every 50 ms)."""
+        self._wake.set()
+
     def close(self, timeout=10.0):
         """Write what is queued, finish the file with its index, write metadata.yaml."""
         self._closing.set()
+        self._wake.set()
         self._thread.join(timeout)
 
     @property
@@ -121,7 +129,9 @@ class BagWriter:
                 self._fail(error)
             if closing:
                 break
-            time.sleep(0.01)
+            # Few wake-ups: each one can take a core from a real-time thread as it wakes.
+            self._wake.wait(min(max(next_flush - time.monotonic(), 0.0), WAKE_PERIOD))
+            self._wake.clear()
         self.dropped += len(self._queue)
         self._queue.clear()
         if self.error is None:

@@ -7,6 +7,11 @@ child's stdin: one small pickle per batch is all the Python work logging leaves 
 child runs a BagWriter (MCAP chunks, CRCs, compression, flushes and metadata.yaml every
 `flush_period`) and reports its counts and any error back on its stdout.
 
+The child runs under SCHED_IDLE (threads it starts inherit it): it only uses CPU time that no
+normal thread wants, so it never delays the tick's wake-up. On a saturated machine logging falls
+behind before setpoints do; the backlog waits in the node's queue (`pending`, reported in
+diagnostics) and beyond QUEUE_LIMIT messages are dropped and counted.
+
 Crash safety: if the node dies, even by SIGKILL, the child reads to the end of its input and
 finishes the bag with everything it was sent (at most one batch is lost). If the child dies, the
 node's writes fail over to counting `dropped`, `error` says so, and setpoints go on. The child
@@ -26,6 +31,8 @@ import threading
 from .writer import BagError, QUEUE_LIMIT
 
 _LENGTH = struct.Struct('<Q')
+#: Pending messages beyond which the node's side says logging falls behind (~6 s at 1 kHz).
+BACKLOG_WARNING = 20_000
 #: How long the node waits for the child to create the bag, and to finish it at close (s).
 START_TIMEOUT, CLOSE_TIMEOUT = 30.0, 30.0
 
@@ -199,6 +206,12 @@ def _child():
     """Run in the writer process: read the set-up, then batches, until the end of stdin."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    try:
+        # CPU time nobody else wants: woken at normal priority, the writer took the core the
+        # tick thread was waking on, ~1 ms late, 0.4-0.7 % of ticks (docs/performance.md).
+        os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
+    except (OSError, AttributeError):
+        os.nice(19)
     from .writer import BagWriter
     source, reports = sys.stdin.buffer, sys.stdout.buffer
     setup = _receive(source)
@@ -230,6 +243,7 @@ def _child():
             break
         for topic, data, log_time_ns, publish_time_ns in batch:
             writer.write(topic, data, log_time_ns, publish_time_ns)
+        writer.wake()
     writer.close()
     done.set()
     reporter.join()

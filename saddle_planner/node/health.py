@@ -5,7 +5,8 @@ Counters only ever grow; the window keeps snapshots of them, and what diagnostic
 change over the last `window` seconds. So one late tick or one bad command an hour ago no longer
 colours the status: a healthy node shows OK. Levels: ERROR when setpoints are not what they
 should be (the stream stalled, ticks failed, the plan was not ready, logging failed), WARN when
-late ticks in the window exceed the allowed share or commands were refused in it.
+late ticks in the window exceed the allowed share, commands were refused in it, or the session
+log falls behind.
 """
 
 import collections
@@ -51,8 +52,13 @@ class HealthWindow:
         self.stall_after = max(0.05, STALL_PERIODS * period)
         self._snapshots = collections.deque()
 
-    def assess(self, counters, last_tick, planning_alive=True, log_error=None):
-        """Add a snapshot and judge the window ending at it (last_tick: monotonic s or None)."""
+    def assess(self, counters, last_tick, planning_alive=True, log_error=None, log_behind=None):
+        """
+        Add a snapshot and judge the window ending at it.
+
+        last_tick: monotonic s or None; log_error: why logging failed; log_behind: how the
+        session log falls behind, if it does.
+        """
         snapshots = self._snapshots
         snapshots.append(counters)
         while len(snapshots) > 2 and counters.time - snapshots[1].time >= self.window:
@@ -81,6 +87,8 @@ class HealthWindow:
         if late_percent > self.late_warn_percent:
             warnings.append(f'{late_percent:.2f} % late ticks ({change["late"]} in '
                             f'{span:.0f} s; allowed {self.late_warn_percent:g} %)')
+        if log_behind:
+            warnings.append(f'logging falls behind: {log_behind}')
         if change['rejected'] or change['flood_dropped']:
             warnings.append(f'commands refused: {change["rejected"]} rejected, '
                             f'{change["flood_dropped"]} dropped (flood) in {span:.0f} s')

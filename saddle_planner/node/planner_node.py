@@ -37,6 +37,7 @@ from .session_log import SessionLog
 from .ticker import Ticker
 from .. import __version__
 from ..bag.writer import BagError
+from ..bag.writer_process import BACKLOG_WARNING
 from ..model import PHASE_NAMES, PlannedStep, StepPlanner
 from ..model.planner import Playhead
 from ..model.step import COM_X, COM_Y, COM_Z, LEFT_PITCH, LEFT_X, RIGHT_PITCH, RIGHT_X, SPEED
@@ -51,7 +52,8 @@ LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
 COMMAND_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                          reliability=ReliabilityPolicy.RELIABLE)
 HOUSEKEEPING_HZ = 20.0
-#: Parameters that take effect at once (initial_speed: at the next activation).
+#: Parameters that take effect at once (initial_speed: at the next activation); and the
+#: diagnostics.* section.
 RUNTIME_SETTINGS = ('command_timeout', 'max_command_rate', 'status_period', 'initial_speed')
 #: Longest walk to standing that deactivation waits for (s): from the top speed, several steps.
 STOP_WALK_LIMIT = 10.0
@@ -598,6 +600,7 @@ class PlannerNode(LifecycleNode):
             'log_directory': self.log.directory if self.log else 'not logging',
             'log_writer_pid': writer.pid if writer else 0,
             'log_messages': writer.written if writer else 0,
+            'log_pending': writer.pending if writer else 0,
             'log_dropped': writer.dropped if writer else 0,
             'log_error': (writer.error or 'none') if writer else 'none',
         }
@@ -605,10 +608,12 @@ class PlannerNode(LifecycleNode):
     def _publish_diagnostics(self, now):
         counters, ticker, writer = self._counters, self._ticker, (
             self.log.writer if self.log else None)
-        log_error = None
+        log_error = log_behind = None
         if writer is not None and writer.error:
             log_error = f'{writer.error}; {writer.dropped} messages not logged'
             self._warn_throttled('log', f'LOGGING FAILED: {log_error}', 10.0)
+        elif writer is not None and writer.pending > BACKLOG_WARNING:
+            log_behind = f'{writer.pending} messages wait for the writer process'
         self._last_health = judged = self._health.assess(
             health.Counters(time=time.monotonic(), ticks=ticker.ticks, late=ticker.late,
                             starved=self._playhead.starved, tick_errors=counters.tick_errors,
@@ -617,7 +622,7 @@ class PlannerNode(LifecycleNode):
                             timeouts=counters.timeouts),
             ticker.last_tick if ticker.started else None,
             planning_alive=self._plan_ahead is not None and self._plan_ahead.alive,
-            log_error=log_error)
+            log_error=log_error, log_behind=log_behind)
         values = self.status_values()
         status = DiagnosticStatus(name=f'{NODE_NAME}: gait', hardware_id=values['subject'])
         status.level = DIAGNOSTIC_LEVELS[judged.level]
@@ -649,7 +654,7 @@ class PlannerNode(LifecycleNode):
 
     # ---- parameters at run time ------------------------------------------------------
     def _on_set_parameters(self, parameters):
-        limits, settings = {}, {}
+        limits, settings, diagnostics = {}, {}, {}
         for parameter in parameters:
             spec = SPEC_BY_NAME.get(parameter.name)
             if spec is None:
@@ -662,6 +667,8 @@ class PlannerNode(LifecycleNode):
                 limits[parameter.name] = parameter.value
             elif parameter.name in RUNTIME_SETTINGS:
                 settings[parameter.name] = parameter.value
+            elif parameter.name.startswith('diagnostics.'):
+                diagnostics[parameter.name[len('diagnostics.'):]] = parameter.value
         if limits and self.planner is not None:
             merged = {name: self.get_parameter(name).value
                       for name in ('min_speed', 'max_speed', 'max_speed_change_per_step')}
@@ -675,6 +682,11 @@ class PlannerNode(LifecycleNode):
                 return SetParametersResult(successful=False, reason=str(error))
             for note in notes:
                 self.get_logger().warning(note)
+        if diagnostics and self.settings is not None:
+            settings['diagnostics'] = replace(self.settings.diagnostics, **diagnostics)
+            if self._health is not None:          # the window in use takes them at once
+                self._health.window = settings['diagnostics'].window
+                self._health.late_warn_percent = settings['diagnostics'].late_warn_percent
         if settings and self.settings is not None:
             self.settings = replace(self.settings, **settings)    # read afresh by every user
         return SetParametersResult(successful=True)
