@@ -3,10 +3,12 @@
 Benchmark session logging and replay against baselines measured in the same run.
 
 1. The planner node at 1 kHz with and without logging: CPU per tick and late ticks.
-2. Log write throughput: BagWriter (serialise + queue + writer thread + periodic flush) against
-   a bare mcap Writer fed the same serialised messages.
+2. Log write throughput: BagWriter (serialise + queue + writer thread + periodic flush) and the
+   node's BagWriterProcess (batches piped to a child process) against a bare mcap Writer fed
+   the same serialised messages.
 3. Replay throughput at full speed (no pacing) against reading the same bag with rosbags.
-Goals (issue 4): logging adds <= 10 % CPU and no late ticks; replay >= 20 k msg/s.
+Goals (issues 4, 10): logging adds <= 10 % CPU (writer process included) and no late ticks;
+replay >= 20 k msg/s.
 Run: .venv/bin/python bench/bench_bag.py [--seconds 20] [--messages 100000]
 """
 
@@ -63,7 +65,18 @@ def write_throughput(directory, count):
         bag.write('/com_setpoint', serialize_message(message), stamp)
     bag.close(timeout=120)
     ours = count / (time.perf_counter() - start)
-    return bare, ours, os.path.join(directory, 'session')
+
+    from saddle_planner.bag.writer_process import BagWriterProcess
+    start = time.perf_counter()
+    child = BagWriterProcess(os.path.join(directory, 'session_process'),
+                             [Topic('/com_setpoint', 'geometry_msgs/msg/PoseStamped')])
+    for stamp, message in poses(count):
+        while child.pending > 50_000:
+            time.sleep(0.001)
+        child.write('/com_setpoint', serialize_message(message), stamp)
+    child.close(timeout=120)
+    process = count / (time.perf_counter() - start)
+    return bare, ours, process, os.path.join(directory, 'session')
 
 
 def replay_throughput(bag_path):
@@ -135,11 +148,13 @@ def main():
               f'({on["cpu_pct"] - off["cpu_pct"]:+.1f} points of a core); late ticks '
               f'{off["late"]} -> {on["late"]}')
 
-        bare, ours, bag = write_throughput(workdir, args.messages)
+        bare, ours, process, bag = write_throughput(workdir, args.messages)
         print(f'\nwrite {args.messages} PoseStamped (serialise + write, zstd)')
         print(f'  bare mcap Writer (baseline): {bare:9.0f} msg/s')
         print(f'  BagWriter (thread, flush every 0.25 s, metadata.yaml): {ours:9.0f} msg/s '
               f'({ours / bare:.2f}x)')
+        print(f'  BagWriterProcess (the node\'s: batches to a SCHED_IDLE child): {process:9.0f} '
+              f'msg/s ({process / bare:.2f}x)')
 
         raw, decoded, replay, count = replay_throughput(bag)
         print(f'\nread / replay the same bag ({count} messages)')

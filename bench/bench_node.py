@@ -111,10 +111,32 @@ json.dump(stamps[first:], open(sys.argv[3], 'w'))
 """
 
 
+def descendants(pid):
+    """Return pid and every live process below it (the node's bag writer process too)."""
+    found, pending = [], [pid]
+    while pending:
+        current = pending.pop()
+        found.append(current)
+        try:
+            for task in os.listdir(f'/proc/{current}/task'):
+                with open(f'/proc/{current}/task/{task}/children') as stream:
+                    pending.extend(int(child) for child in stream.read().split())
+        except OSError:
+            pass
+    return found
+
+
 def cpu_seconds(pid):
-    with open(f'/proc/{pid}/stat') as stream:
-        fields = stream.read().rsplit(')', 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / TICKS
+    """Return the CPU time (s) of the process and its live descendants."""
+    total = 0
+    for process in descendants(pid):
+        try:
+            with open(f'/proc/{process}/stat') as stream:
+                fields = stream.read().rsplit(')', 1)[1].split()
+        except OSError:
+            continue
+        total += int(fields[11]) + int(fields[12])
+    return total / TICKS
 
 
 def figures(stamps, rate, seconds):
