@@ -1,6 +1,7 @@
 """The planner node over real DDS: the node in its own process, a probe node in this one."""
 
 import math
+import sys
 
 from geometry_msgs.msg import PoseStamped, Twist
 from lifecycle_msgs.msg import State, Transition
@@ -390,3 +391,22 @@ def test_setpoints_follow_simulated_time(probe, start):
     x = xs(messages)
     # The plan follows simulated time: CoM advance matches sim-time elapsed at <= 1 m/s.
     assert 0.3 < x[-1] - x[0] <= 1.0 * (stamps_s[-1] - stamps_s[0]) + 0.05
+
+
+WITHOUT_MCAP = ('import sys; sys.modules["mcap"] = None; '     # import mcap: ImportError
+                'from saddle_planner.node.main import main; sys.exit(main())')
+
+
+def test_runs_with_logging_off_where_mcap_is_not_installed(probe, tmp_path):
+    received = probe.subscribe('com_setpoint', PoseStamped)
+    command = [sys.executable, '-c', WITHOUT_MCAP]
+    process = PlannerProcess(tmp_path, probe.namespace, '-p', 'log.enabled:=false',
+                             command=command)
+    try:
+        assert probe.spin_until(lambda: len(received) > 10, 20.0), process.output()
+    finally:
+        assert process.stop() == 0, process.output()
+    logging = PlannerProcess(tmp_path, probe.namespace + '_log', command=command)
+    assert logging.wait(30) == 2, logging.output()
+    assert "log.enabled is true but the Python package 'mcap' is not installed" in \
+        logging.output()

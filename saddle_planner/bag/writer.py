@@ -16,39 +16,13 @@ import time
 from mcap.writer import CompressionType, Writer
 import yaml
 
-from .definitions import full_definition, qos_dict, type_hash
+from .topics import BagError, Topic  # noqa: F401 (Topic: part of the writer's interface)
 
 ROS_DISTRO = 'jazzy'
 _DUMPER = getattr(yaml, 'CSafeDumper', yaml.SafeDumper)
 QUEUE_LIMIT = 200_000
 #: Longest the writer thread sleeps with messages queued (s).
 WAKE_PERIOD = 0.05
-
-
-class BagError(OSError):
-    """The bag cannot be created where asked."""
-
-
-class Topic:
-    """One recorded topic: name, type, the QoS it was offered with, and its definition."""
-
-    def __init__(self, name, type_name, qos=None, schema=None, type_hash_text=None):
-        self.name, self.type_name = name, type_name
-        self.qos = qos or [qos_dict()]
-        self.schema = schema        # the definition to store; None: the installed one
-        #: RIHS01 hash; None: the installed type's (a copied topic keeps the one it had).
-        self.type_hash = type_hash(type_name) if type_hash_text is None else type_hash_text
-        self.count = 0
-
-    def definition(self):
-        """Return the full ros2msg text (bytes) to store with this topic."""
-        return self.schema if self.schema is not None else full_definition(
-            self.type_name).encode()
-
-    def metadata(self):
-        """Return the rosbag2 topic_metadata mapping."""
-        return {'name': self.name, 'type': self.type_name, 'serialization_format': 'cdr',
-                'offered_qos_profiles': self.qos, 'type_description_hash': self.type_hash}
 
 
 class BagWriter:

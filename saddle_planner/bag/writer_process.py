@@ -28,9 +28,11 @@ import subprocess
 import sys
 import threading
 
-from .writer import BagError, QUEUE_LIMIT
+from .topics import BagError
 
 _LENGTH = struct.Struct('<Q')
+#: Most messages the node's side holds for the child; beyond, writes are dropped and counted.
+QUEUE_LIMIT = 200_000
 #: Pending messages beyond which the node's side says logging falls behind (~6 s at 1 kHz).
 BACKLOG_WARNING = 20_000
 #: How long the node waits for the child to create the bag, and to finish it at close (s).

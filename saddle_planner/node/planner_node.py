@@ -33,10 +33,9 @@ from . import health, realtime
 from .fast_cdr import PoseStampedCdr
 from .parameters import check_value, settings_from, SPEC_BY_NAME, SPECS
 from .plan_ahead import PlanAhead
-from .session_log import SessionLog
 from .ticker import Ticker
 from .. import __version__
-from ..bag.writer import BagError
+from ..bag.topics import BagError
 from ..bag.writer_process import BACKLOG_WARNING
 from ..model import PHASE_NAMES, PlannedStep, StepPlanner
 from ..model.planner import Playhead
@@ -55,6 +54,8 @@ HOUSEKEEPING_HZ = 20.0
 #: Parameters that take effect at once (initial_speed: at the next activation); and the
 #: diagnostics.* section.
 RUNTIME_SETTINGS = ('command_timeout', 'max_command_rate', 'status_period', 'initial_speed')
+MCAP_MISSING = ("log.enabled is true but the Python package 'mcap' is not installed: install it "
+                "with rosdep (key mcap-ros2-support) or pip (mcap), or set log.enabled:=false")
 #: Longest walk to standing that deactivation waits for (s): from the top speed, several steps.
 STOP_WALK_LIMIT = 10.0
 
@@ -178,6 +179,11 @@ class PlannerNode(LifecycleNode):
         self._create_entities()
         if settings.log.enabled:
             try:
+                try:
+                    import mcap  # noqa: F401 (only when logging: it has no apt package)
+                except ImportError:
+                    raise BagError(MCAP_MISSING) from None
+                from .session_log import SessionLog
                 self.log = SessionLog(settings, self.parameter_values(), self._logged_topics(),
                                       self.get_fully_qualified_name())
                 self.get_logger().info(f'logging the session to {self.log.directory}')

@@ -14,7 +14,7 @@ import yaml
 
 from .. import __version__
 from ..bag.definitions import qos_dict
-from ..bag.writer import Topic
+from ..bag.topics import Topic
 from ..bag.writer_process import BagWriterProcess
 
 APPLIED_COMMAND = 'applied_command'    # every speed the planner was given, as it took it
