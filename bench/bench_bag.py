@@ -153,7 +153,7 @@ def main():
         print(f'  bare mcap Writer (baseline): {bare:9.0f} msg/s')
         print(f'  BagWriter (thread, flush every 0.25 s, metadata.yaml): {ours:9.0f} msg/s '
               f'({ours / bare:.2f}x)')
-        print(f'  BagWriterProcess (the node\'s: batches to a SCHED_IDLE child): {process:9.0f} '
+        print(f"  BagWriterProcess (the node's: batches to a SCHED_IDLE child): {process:9.0f} "
               f'msg/s ({process / bare:.2f}x)')
 
         raw, decoded, replay, count = replay_throughput(bag)

@@ -1,6 +1,7 @@
 """
-What a bag records, without importing the MCAP library: its topics and the error for a bag
-that cannot be created.
+What a bag records, without importing the MCAP library.
+
+Its topics, and the error for a bag that cannot be created.
 
 The node describes its session log with these before the writer process starts, so that a
 planner with logging off runs where the `mcap` package is not installed.

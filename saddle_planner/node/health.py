@@ -13,6 +13,8 @@ import collections
 from dataclasses import dataclass, fields
 
 OK, WARN, ERROR = 0, 1, 2
+#: Slack on the window's length for snapshots taken a little late (s).
+JITTER = 0.25
 #: The stream counts as stalled after this many periods without a tick (at least 50 ms).
 STALL_PERIODS = 20
 
@@ -61,7 +63,7 @@ class HealthWindow:
         """
         snapshots = self._snapshots
         snapshots.append(counters)
-        while len(snapshots) > 2 and counters.time - snapshots[1].time >= self.window:
+        while len(snapshots) > 2 and counters.time - snapshots[0].time > self.window + JITTER:
             snapshots.popleft()
         first = snapshots[0]
         span = counters.time - first.time

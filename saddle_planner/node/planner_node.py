@@ -55,7 +55,7 @@ HOUSEKEEPING_HZ = 20.0
 #: diagnostics.* section.
 RUNTIME_SETTINGS = ('command_timeout', 'max_command_rate', 'status_period', 'initial_speed')
 MCAP_MISSING = ("log.enabled is true but the Python package 'mcap' is not installed: install it "
-                "with rosdep (key mcap-ros2-support) or pip (mcap), or set log.enabled:=false")
+                'with rosdep (key mcap-ros2-support) or pip (mcap), or set log.enabled:=false')
 #: Longest walk to standing that deactivation waits for (s): from the top speed, several steps.
 STOP_WALK_LIMIT = 10.0
 
