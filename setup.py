@@ -14,7 +14,6 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config/subjects', glob('config/subjects/*.yaml')),
-        ('share/' + package_name + '/config/profiles', glob('config/profiles/*.csv')),
         ('share/' + package_name + '/launch', glob('launch/*.py')),
     ],
     install_requires=['setuptools'],

@@ -11,3 +11,13 @@ class OneLineParser(argparse.ArgumentParser):
         """Print one line naming the problem (and where to look for help) and exit 2."""
         print(f'{self.prog}: error: {message} (see {self.prog} --help)', file=sys.stderr)
         sys.exit(2)
+
+
+class DefaultsShown(argparse.HelpFormatter):
+    """Help that states each option's default, where it has one."""
+
+    def _get_help_string(self, action):
+        text = action.help or ''
+        if action.default not in (None, False, argparse.SUPPRESS) and '(default' not in text:
+            text += ' (default: %(default)s)'
+        return text

@@ -478,3 +478,19 @@ def test_logging_can_be_disabled(tmp_path):
         process.stop()
         probe.close()
     assert not list(tmp_path.glob('saddle_planner_*'))
+
+
+def test_the_visualisation_is_logged_for_foxglove_and_rviz(session):
+    """planned_path and gait_markers are in the bag at their rate, decodable by rosbags."""
+    wanted = {f'{session["namespace"]}/planned_path': 'nav_msgs/msg/Path',
+              f'{session["namespace"]}/gait_markers': 'visualization_msgs/msg/MarkerArray'}
+    with AnyReader([session['bag']]) as reader:
+        connections = [c for c in reader.connections if c.topic in wanted]
+        assert {c.topic: c.msgtype for c in connections} == wanted
+        seen = {topic: [] for topic in wanted}
+        for connection, _, raw in reader.messages(connections=connections):
+            seen[connection.topic].append(reader.deserialize(raw, connection.msgtype))
+    paths = seen[f'{session["namespace"]}/planned_path']
+    assert len(paths) >= 5            # 5 Hz over a session of more than 3 s
+    assert any(len(path.poses) > 10 for path in paths)
+    assert any(len(array.markers) == 3 for array in seen[f'{session["namespace"]}/gait_markers'])

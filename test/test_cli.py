@@ -137,3 +137,32 @@ def test_plot_writes_pngs(tmp_path):
     for path in paths:
         data = open(path, 'rb').read()
         assert data[:8] == b'\x89PNG\r\n\x1a\n' and len(data) > 20000
+
+
+@pytest.mark.parametrize('script', ['gait', 'planner', 'replay', 'speed_profile'])
+def test_the_venv_has_the_console_scripts(script):
+    """scripts/setup_venv.sh installs the tree editable, so the README's commands exist."""
+    path = REPO / '.venv' / 'bin' / script
+    if not path.parent.is_dir() or sys.prefix != str(REPO / '.venv'):
+        pytest.skip('not running in the repository venv')
+    assert path.is_file(), f'{path} missing: scripts/setup_venv.sh did not install the tree'
+    if script in ('gait', 'speed_profile', 'replay'):
+        result = subprocess.run([str(path), '--help'], capture_output=True, text=True,
+                                env=python_env(), timeout=60)
+        assert result.returncode == 0 and 'usage:' in result.stdout, result.stderr
+
+
+def test_generate_help_shows_defaults_and_the_alternatives():
+    result = subprocess.run([sys.executable, '-m', 'saddle_planner', 'generate', '--help'],
+                            capture_output=True, text=True, env=python_env(), timeout=60)
+    assert result.returncode == 0
+    text = result.stdout
+    assert '(--speed M/S --duration S | --profile FILE)' in text
+    assert '(default: 100.0)' in text and 'SI units' in text
+    assert 'instead of --profile' in text
+    both = subprocess.run([sys.executable, '-m', 'saddle_planner', 'generate', '--speed', '1.0',
+                           '--duration', '2', '--profile', 'p.csv', '--out', 'x.csv'],
+                          capture_output=True, text=True, env=python_env(), timeout=60)
+    assert both.returncode == 2
+    assert both.stderr.strip() == ('gait generate: error: --profile is instead of '
+                                   '--speed/--duration; give one or the other')

@@ -16,7 +16,7 @@ import pytest
 from ros_harness import ensure_rclpy, Probe, unique_namespace
 
 IGNORE = shutil.ignore_patterns('.venv', 'build', 'install', 'log', '.git', '__pycache__',
-                                'out', '.pytest_cache', 'saddle_planner_*')
+                                'out', '.pytest_cache', 'saddle_planner_*', '*.egg-info')
 
 
 @pytest.fixture(scope='module')

@@ -1,8 +1,10 @@
 """The planner node over real DDS: the node in its own process, a probe node in this one."""
 
 import math
+import subprocess
 import sys
 
+from conftest import python_env
 from geometry_msgs.msg import PoseStamped, Twist
 from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState, GetState
@@ -410,3 +412,25 @@ def test_runs_with_logging_off_where_mcap_is_not_installed(probe, tmp_path):
     assert logging.wait(30) == 2, logging.output()
     assert "log.enabled is true but the Python package 'mcap' is not installed" in \
         logging.output()
+
+
+def test_speed_profile_exits_when_no_planner_listens(probe, tmp_path):
+    received = probe.subscribe('com_setpoint', PoseStamped)
+    planner = PlannerProcess(tmp_path, probe.namespace, '-p', 'log.enabled:=false', '-p',
+                             'initial_speed:=0.0')
+    command = [sys.executable, '-m', 'saddle_planner.node.speed_profile', '--preset', 'demo',
+               '--no-planner-timeout', '1.5', '--ros-args', '-r', f'__ns:={probe.namespace}']
+    runner = subprocess.Popen(command, env=python_env(), stdout=subprocess.PIPE,
+                              stderr=subprocess.STDOUT, text=True)
+    try:
+        assert probe.spin_until(lambda: len(received) > 0, 20.0), planner.output()
+        start = received[-1][1].pose.position.x
+        assert probe.spin_until(lambda: received[-1][1].pose.position.x > start + 0.5, 20.0)
+        assert runner.poll() is None                   # driving the planner
+        assert planner.stop() == 0
+        output, _ = runner.communicate(timeout=20)
+    finally:
+        runner.kill()
+        planner.stop()
+    assert runner.returncode == 1, output
+    assert 'no planner has subscribed to' in output and 'for 1.5 s' in output

@@ -32,13 +32,12 @@ def message_class(type_name):
         raise ImportError(type_name) from None
 
 
-_ENUMS = {
-    'history': {0: 'system_default', 1: 'keep_last', 2: 'keep_all', 3: 'unknown'},
-    'reliability': {0: 'system_default', 1: 'reliable', 2: 'best_effort', 3: 'unknown',
-                    4: 'best_available'},
-    'durability': {0: 'system_default', 1: 'transient_local', 2: 'volatile', 3: 'unknown',
-                   4: 'best_available'},
-}
+def _policy(kind, value):
+    """Return the rclpy QoS policy `kind` of a recorded value (a short name or a number)."""
+    try:
+        return kind(value) if isinstance(value, int) else kind.get_from_short_key(value)
+    except (KeyError, ValueError, TypeError, AttributeError):
+        return None
 
 
 def offered_qos(text):
@@ -53,26 +52,27 @@ def offered_qos(text):
         offers = yaml.safe_load(text) if text else None
     except yaml.YAMLError:
         return fallback
-    if not isinstance(offers, list) or not offers:
+    if not isinstance(offers, list) or not offers or \
+            not all(isinstance(offer, dict) for offer in offers):
         return fallback
-    keys = []
-    for offer in offers:
-        if not isinstance(offer, dict):
-            return fallback
-        key = tuple(_ENUMS[k].get(offer.get(k), offer.get(k)) for k in _ENUMS)
-        keys.append(key + (offer.get('depth', 10),))
-    if len(set(keys)) != 1:
+    keys = {(_policy(HistoryPolicy, offer.get('history')),
+             _policy(ReliabilityPolicy, offer.get('reliability')),
+             _policy(DurabilityPolicy, offer.get('durability')), offer.get('depth', 10))
+            for offer in offers}
+    if len(keys) != 1:
         return fallback
-    history, reliability, durability, depth = keys[0]
+    history, reliability, durability, depth = keys.pop()
     # History unknown or depth 0 (older rosbag2 records that): keep all, so that a burst of
     # messages recorded at one instant is delivered rather than overwritten.
-    keep_all = history in ('keep_all', 'unknown', 'system_default') or not depth
+    keep_all = history in (HistoryPolicy.KEEP_ALL, HistoryPolicy.UNKNOWN,
+                           HistoryPolicy.SYSTEM_DEFAULT, None) or not depth
     return QoSProfile(
         depth=depth if isinstance(depth, int) and depth > 0 else 10,
         history=HistoryPolicy.KEEP_ALL if keep_all else HistoryPolicy.KEEP_LAST,
-        reliability=(ReliabilityPolicy.BEST_EFFORT if reliability == 'best_effort'
+        reliability=(ReliabilityPolicy.BEST_EFFORT if reliability == ReliabilityPolicy.BEST_EFFORT
                      else ReliabilityPolicy.RELIABLE),
-        durability=(DurabilityPolicy.TRANSIENT_LOCAL if durability == 'transient_local'
+        durability=(DurabilityPolicy.TRANSIENT_LOCAL
+                    if durability == DurabilityPolicy.TRANSIENT_LOCAL
                     else DurabilityPolicy.VOLATILE))
 
 
@@ -155,9 +155,6 @@ class Player:
             return response
         return service
 
-    def _spin(self, executor, timeout):
-        executor.spin_once(timeout_sec=timeout)
-
     def play_once(self, executor, ok):
         """Play the bag from the start offset to the end or the duration; False if stopped."""
         args = self.args
@@ -184,17 +181,17 @@ class Player:
                     self._publish_clock(anchor_bag + int((now - anchor_wall) * rate * 1e9))
                     next_clock = now + clock_period
                 if self.paused:
-                    self._spin(executor, 0.05)
+                    executor.spin_once(timeout_sec=0.05)
                     continue
                 wait = anchor_wall + (log_time - anchor_bag) * 1e-9 / rate - now
                 if wait <= 0.0:
                     break
-                self._spin(executor, min(wait, 0.05, clock_period or 0.05))
+                executor.spin_once(timeout_sec=min(wait, 0.05, clock_period or 0.05))
             self.publishers[topic].publish(data)
             self.published += 1
             counter += 1
             if counter % 200 == 0:
-                self._spin(executor, 0.0)
+                executor.spin_once(timeout_sec=0.0)
         return True
 
     def wait_for_acks(self, seconds=5.0):
@@ -221,10 +218,10 @@ class Player:
         while time.monotonic() < deadline:
             if all(p.get_subscription_count() > 0 for p in self.publishers.values()):
                 break
-            self._spin(executor, 0.05)
+            executor.spin_once(timeout_sec=0.05)
         end = time.monotonic() + settle
         while time.monotonic() < end:
-            self._spin(executor, 0.05)
+            executor.spin_once(timeout_sec=0.05)
 
 
 def main(args=None):

@@ -9,16 +9,16 @@ import json
 import math
 import sys
 
-from ..argparsing import OneLineParser
+from ..argparsing import DefaultsShown, OneLineParser
 from ..model import (feasible_speed_range, gait_feasibility, gait_parameters, GaitOptions,
                      InfeasibleGait, load_subject_file, PlannerOptions, SubjectError,
                      SubjectParameters)
 from ..model.gait import A_Y_LAWS
 from ..model.offline import ProfileError, read_profile, run_profile
-from ..model.step import CHANNELS, PHASE_NAMES
+from ..model.step import CHANNELS, PHASE_NAMES, SPEED
 
 DEFAULT_SPEEDS = '0.6,1.0,1.4,1.8,2.2'
-CSV_COLUMNS = ('t',) + CHANNELS[:14] + ('phase', 'speed')
+CSV_COLUMNS = ('t',) + CHANNELS[:SPEED] + ('phase', 'speed')
 #: Most samples `gait generate` writes in one run (about 140 MB of arrays, 230 MB of CSV).
 MAX_SAMPLES = 1_000_000
 
@@ -117,6 +117,8 @@ def command_generate(args):
     if args.rate <= 0.0 or not math.isfinite(args.rate) or args.rate > 10000.0:
         raise UsageError(f'--rate: {args.rate!r}; allowed: 0 < rate <= 10000 Hz')
     if args.profile is not None:
+        if args.speed is not None or args.duration is not None:
+            raise UsageError('--profile is instead of --speed/--duration; give one or the other')
         profile = read_profile(args.profile)
         duration = profile[-1][0]
     else:
@@ -151,8 +153,8 @@ def write_csv(path, times, values, phase):
         with open(path, 'w', encoding='utf-8') as stream:
             stream.write(','.join(CSV_COLUMNS) + '\n')
             for t, row, code in zip(times.tolist(), values.tolist(), phase.tolist()):
-                stream.write(f'{t:.6f},' + ','.join(f'{v:.6f}' for v in row[:14])
-                             + f',{names[code]},{row[14]:.6f}\n')
+                stream.write(f'{t:.6f},' + ','.join(f'{v:.6f}' for v in row[:SPEED])
+                             + f',{names[code]},{row[SPEED]:.6f}\n')
     except OSError as error:
         raise UsageError(f'--out: cannot write {path}: {error.strerror}') from None
 
@@ -224,12 +226,28 @@ def build_parser():
     common(table)
     table.set_defaults(run=command_table)
 
-    generate = commands.add_parser('generate', help='sample the step planner into a CSV')
-    generate.add_argument('--speed', type=float, help='constant commanded speed (m/s)')
-    generate.add_argument('--duration', type=float, help='seconds to sample with --speed')
-    generate.add_argument('--profile', metavar='FILE', help='CSV of `t,speed` rows (0 = stand)')
-    generate.add_argument('--rate', type=float, default=100.0, help='samples per second')
-    generate.add_argument('--out', required=True, metavar='FILE.csv')
+    generate = commands.add_parser(
+        'generate', help='sample the step planner into a CSV',
+        usage='gait generate (--speed M/S --duration S | --profile FILE) --out FILE.csv '
+              '[--rate HZ] [--subject FILE] [--a-y-law LAW]',
+        description='Run the step planner offline, as the node would, from standing, and write '
+                    'its setpoints to a CSV: t, CoM position and velocity, both feet (x, y, z, '
+                    'pitch), phase and step speed, in SI units (m, m/s, rad). Give either a '
+                    'constant speed and a duration, or a speed profile.',
+        epilog='examples: gait generate --speed 1.2 --duration 10 --out walk.csv; '
+               'gait generate --profile ramp.csv --rate 500 --out ramp.csv',
+        formatter_class=DefaultsShown)
+    constant = generate.add_argument_group('a constant speed (instead of --profile)')
+    constant.add_argument('--speed', type=float, metavar='M/S',
+                          help='commanded speed (m/s; 0 = stand)')
+    constant.add_argument('--duration', type=float, metavar='S',
+                          help='seconds to sample at --speed')
+    varying = generate.add_argument_group('a speed profile (instead of --speed/--duration)')
+    varying.add_argument('--profile', metavar='FILE',
+                         help='CSV of `t,speed` rows (s, m/s; 0 = stand); runs to its last t')
+    generate.add_argument('--rate', type=float, default=100.0, metavar='HZ',
+                          help='samples per second, 0-10000')
+    generate.add_argument('--out', required=True, metavar='FILE.csv', help='the CSV to write')
     common(generate)
     generate.set_defaults(run=command_generate)
 

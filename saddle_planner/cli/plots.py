@@ -126,33 +126,45 @@ def plot_session(bag_path, out_dir):
         raise BagReadError(f'{bag_path}: no com_setpoint messages to plot')
     start = series['com'][0][0]
     os.makedirs(out_dir, exist_ok=True)
-    figure, axes = plt.subplots(4, 1, figsize=(12, 12), sharex=True)
     t = np.array(series['com'][0]) - start
     com = np.array([[p.x, p.y, p.z] for p in series['com'][1]])
-    window = max(1, len(t) // max(int(t[-1]) * 2, 1))
-    planned = np.gradient(com[:, 0], t) if len(t) > 2 else np.zeros(len(t))
-    smooth = np.convolve(planned, np.ones(window) / window, mode='same')
-    axes[0].plot(t, smooth, label='planned CoM speed (smoothed)')
+    figure, axes = plt.subplots(7, 1, figsize=(12, 17), sharex=True)
+    # Planned speed as the CoM's advance over one second, centred: no edge effects, the curve
+    # simply starts half a second in and ends half a second early.
+    half = 0.5
+    inside = (t >= t[0] + half) & (t <= t[-1] - half)
+    if inside.any():
+        centre = t[inside]
+        advance = np.interp(centre + half, t, com[:, 0]) - np.interp(centre - half, t, com[:, 0])
+        axes[0].plot(centre, advance / (2.0 * half), label='planned CoM speed (1 s average)')
     for name, label in (('applied', 'applied command'), ('target', 'target_speed received')):
         times, values = series[name]
         if times:
             axes[0].step(np.array(times) - start, values, where='post', label=label)
-    axes[0].set(ylabel='speed (m/s)', title=f'Session {os.path.basename(bag_path.rstrip("/"))}')
+    name = os.path.basename(os.path.normpath(bag_path))
+    subject = (bag.metadata.get('saddle_planner') or {}).get('subject', 'unknown subject')
+    axes[0].set(ylabel='speed (m/s)',
+                title=f'{name}: subject {subject}, {t[-1]:.1f} s of setpoints')
     axes[0].legend(fontsize=8)
-    for column, label in ((1, 'y'), (2, 'z')):
-        axes[1].plot(t, com[:, column], label=f'CoM {label}')
-    axes[1].set(ylabel='m')
-    axes[1].legend(fontsize=8)
+    for axis, column, label in ((axes[1], 0, 'CoM x (m)'), (axes[2], 1, 'CoM y (m)'),
+                                (axes[3], 2, 'CoM z (m)')):
+        axis.plot(t, com[:, column])
+        axis.set(ylabel=label)
     for name in ('left', 'right'):
         times, values = series[name]
-        feet = np.array([[p.x - c, p.z] for p, c in zip(values, com[:len(values), 0])])
-        axes[2].plot(np.array(times) - start, feet[:, 0], label=f'{name} foot x - CoM x')
-        axes[2].plot(np.array(times) - start, feet[:, 1], '--', label=f'{name} foot z')
-    axes[2].set(ylabel='m')
-    axes[2].legend(fontsize=8)
+        foot_t = np.array(times) - start
+        x = np.array([p.x for p in values]) - np.interp(foot_t, t, com[:, 0])
+        axes[4].plot(foot_t, x, label=f'{name} foot')
+        axes[5].plot(foot_t, [p.z for p in values], label=f'{name} foot')
+    axes[4].set(ylabel='foot x - CoM x (m)')
+    axes[5].set(ylabel='foot z (m)')
+    for axis in (axes[4], axes[5]):
+        axis.legend(fontsize=8)
     times, values = series['phase']
     if times:
-        axes[3].step(np.array(times) - start, values, where='post')
-    axes[3].set(yticks=[0, 1, 2, 3], yticklabels=['standing', 'double', 'left', 'right'],
-                xlabel='time (s)', ylabel='phase')
+        axes[6].step(np.array(times) - start, values, where='post')
+    axes[6].set(yticks=[0, 1, 2, 3], yticklabels=['standing', 'double', 'left', 'right'],
+                xlabel='time since the first setpoint (s)', ylabel='phase')
+    for axis in axes:
+        axis.grid(True, alpha=0.3)
     return [_save(figure, out_dir, 'session.png')]

@@ -260,10 +260,6 @@ class FeasibleRange:
     reason_low: str
     reason_high: str
 
-    def contains(self, speed: float) -> bool:
-        """Return whether `speed` lies in [low, high]."""
-        return self.low <= speed <= self.high
-
 
 def gait_feasibility(subject, speed, options=GaitOptions()):
     """Return None if the gait at `speed` is physical, else the reason it is not."""

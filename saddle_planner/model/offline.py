@@ -6,7 +6,7 @@ import numpy as np
 
 from .gait import gait_parameters, GaitOptions
 from .planner import PlannerOptions, StepPlanner
-from .step import GaitEnd, LEFT, Step, StepStart
+from .step import CHANNELS, GaitEnd, LEFT, Step, StepStart
 from .subject import SubjectParameters
 
 
@@ -25,13 +25,13 @@ def steady_steps(subject: SubjectParameters, speed: float, count: int = 2,
 
 
 def sample_steps(steps, times):
-    """Evaluate consecutive steps at sorted world times inside them: (n, 16) values, (n,) phase."""
+    """Evaluate consecutive steps at sorted world times inside them: (n, channels), (n,) phase."""
     times = np.asarray(times, dtype=float)
     end = steps[-1].start.time + steps[-1].duration
     if times.size and (times[0] < steps[0].start.time or times[-1] > end + 1e-12):
         raise ValueError(f'times {times[0]}..{times[-1]} s fall outside the steps '
                          f'{steps[0].start.time}..{end} s')
-    values = np.empty((times.size, 16))
+    values = np.empty((times.size, len(CHANNELS)))
     phase = np.empty(times.size, dtype=np.int8)
     edges = [step.start.time for step in steps] + [steps[-1].start.time + steps[-1].duration]
     for i, step in enumerate(steps):
@@ -98,14 +98,14 @@ def run_profile(subject, profile, rate, duration=None, options=PlannerOptions(),
     """
     Drive a fresh planner with (t, speed) commands and sample it at `rate` Hz.
 
-    Returns times, values (n, 16), phase (n,), the command results and the planner. A command
+    Returns times, values (n, channels), phase (n,), the command results and the planner. A command
     is applied before the sample at its time. `progress(done, total)` is called now and then.
     """
     if duration is None:
         duration = profile[-1][0]
     count = int(math.floor(duration * rate + 1e-9)) + 1
     times = np.arange(count) / rate
-    values = np.empty((count, 16))
+    values = np.empty((count, len(CHANNELS)))
     phase = np.empty(count, dtype=np.int8)
     planner = StepPlanner(subject, options)
     results = []

@@ -239,6 +239,8 @@ class PlannerNode(LifecycleNode):
                 (self.left_pub, 'geometry_msgs/msg/PoseStamped'),
                 (self.right_pub, 'geometry_msgs/msg/PoseStamped'),
                 (self.phase_pub, 'std_msgs/msg/UInt8'), (self.cycle_pub, 'std_msgs/msg/Float64'),
+                (self.path_pub, 'nav_msgs/msg/Path'),
+                (self.marker_pub, 'visualization_msgs/msg/MarkerArray'),
                 (self.diagnostics_pub, 'diagnostic_msgs/msg/DiagnosticArray')):
             entries.append((publisher.topic_name, type_name, publisher.qos_profile))
         command_types = ('std_msgs/msg/Float64', 'geometry_msgs/msg/Twist')
@@ -551,6 +553,8 @@ class PlannerNode(LifecycleNode):
                 stamp = self._origin_ns + (planned.start_time + tau) * 1e9
                 path.poses.append(self._pose_at(stamp, row, COM_X))
         self.path_pub.publish(path)
+        if self.log is not None:                 # so that Foxglove and RViz show the session
+            self.log.write(self.path_pub.topic_name, path, now.nanoseconds)
         row = getattr(self, '_row', None)
         if row is None:
             return
@@ -571,6 +575,8 @@ class PlannerNode(LifecycleNode):
             marker.color.a = 0.9
             markers.markers.append(marker)
         self.marker_pub.publish(markers)
+        if self.log is not None:
+            self.log.write(self.marker_pub.topic_name, markers, now.nanoseconds)
 
     def status_values(self):
         """Return the current gait figures for diagnostics and the status line."""

@@ -63,9 +63,9 @@ class SessionLog:
                                        flush_period=options.flush_period)
         self.directory = self.writer.directory
 
-    def write(self, topic, message, time_ns, publish_time_ns=None):
-        """Serialise and queue one message (log time = `time_ns`)."""
-        self.writer.write(topic, serialize_message(message), time_ns, publish_time_ns)
+    def write(self, topic, message, time_ns):
+        """Serialise and queue one message (log time and publish time = `time_ns`)."""
+        self.writer.write(topic, serialize_message(message), time_ns)
 
     def close(self):
         """Finish the bag: index, final metadata."""

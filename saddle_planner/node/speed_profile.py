@@ -2,10 +2,13 @@
 `speed_profile`: publish `target_speed` from a `t,speed` CSV or a named preset.
 
 A newcomer's way to watch the planner change speed. It republishes the current speed at
-`--rate` Hz (so the planner's command timeout stays quiet) and exits after the last row.
+`--rate` Hz (so the planner's command timeout stays quiet) and exits after the last row, or with
+status 1 once nothing has subscribed to `target_speed` for `--no-planner-timeout` seconds (the
+planner has gone, or was never there).
 """
 
 import sys
+import time
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -39,9 +42,12 @@ def speed_at(profile, t):
 class SpeedProfile(Node):
     """Publishes the profile's speed on `target_speed` at a fixed rate."""
 
-    def __init__(self, profile, rate, loop):
+    def __init__(self, profile, rate, loop, no_planner_timeout):
         super().__init__('speed_profile')
         self.profile, self.loop = profile, loop
+        self.no_planner_timeout = no_planner_timeout
+        self.last_heard = time.monotonic()          # when a subscriber was last seen
+        self.abandoned = False
         self.publisher = self.create_publisher(Float64, 'target_speed', 10)
         self.start_ns = self.get_clock().now().nanoseconds
         self.finished = False
@@ -49,6 +55,12 @@ class SpeedProfile(Node):
         self.create_timer(1.0 / rate, self.tick)
 
     def tick(self):
+        now = time.monotonic()
+        if self.publisher.get_subscription_count() > 0:
+            self.last_heard = now
+        elif now - self.last_heard > self.no_planner_timeout:
+            self.abandoned = True
+            return
         t = (self.get_clock().now().nanoseconds - self.start_ns) * 1e-9
         end = self.profile[-1][0]
         if t > end:
@@ -69,6 +81,9 @@ def main(args=None):
     source.add_argument('--csv', metavar='FILE', help='a `t,speed` CSV (as for gait generate)')
     parser.add_argument('--rate', type=float, default=20.0, help='publish rate (Hz)')
     parser.add_argument('--loop', action='store_true', help='start over after the last row')
+    parser.add_argument('--no-planner-timeout', type=float, default=10.0, metavar='S',
+                        help='exit with status 1 when nothing has subscribed to target_speed '
+                             'for this long (s)')
     options = parser.parse_args(rclpy.utilities.remove_ros_args(argv)[1:])
     try:
         profile = read_profile(options.csv) if options.csv else PRESETS[options.preset]
@@ -79,19 +94,28 @@ def main(args=None):
         print(f'speed_profile: error: --rate {options.rate}; allowed: 0 < rate <= 1000 Hz',
               file=sys.stderr)
         return 2
+    if not 0.0 < options.no_planner_timeout <= 86400.0:
+        print(f'speed_profile: error: --no-planner-timeout {options.no_planner_timeout}; '
+              f'allowed: 0 < seconds <= 86400', file=sys.stderr)
+        return 2
     rclpy.init(args=argv)
-    node = None
+    node, status = None, 0
     try:
-        node = SpeedProfile(profile, options.rate, options.loop)
-        while rclpy.ok() and not node.finished:
+        node = SpeedProfile(profile, options.rate, options.loop, options.no_planner_timeout)
+        while rclpy.ok() and not node.finished and not node.abandoned:
             rclpy.spin_once(node, timeout_sec=0.1)
+        if node.abandoned:
+            print(f'speed_profile: no planner has subscribed to {node.publisher.topic_name} '
+                  f'for {options.no_planner_timeout:g} s; is it running, with the same '
+                  f'ROS_DOMAIN_ID and namespace? Exiting.', file=sys.stderr)
+            status = 1
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
-    return 0
+    return status
 
 
 if __name__ == '__main__':
