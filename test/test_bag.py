@@ -494,3 +494,13 @@ def test_the_visualisation_is_logged_for_foxglove_and_rviz(session):
     assert len(paths) >= 5            # 5 Hz over a session of more than 3 s
     assert any(len(path.poses) > 10 for path in paths)
     assert any(len(array.markers) == 3 for array in seen[f'{session["namespace"]}/gait_markers'])
+
+
+def test_the_bag_holds_exactly_the_session_contracts_logged_topics(session):
+    from saddle_planner import session as contract
+    namespace = session['namespace']
+    expected = {spec.resolved(namespace, contract.NODE_NAME): spec.type_name
+                for spec in contract.LOGGED}
+    from saddle_planner.bag.reader import Bag
+    recorded = {name: info.type for name, info in Bag(str(session['bag'])).topics.items()}
+    assert recorded == expected

@@ -6,7 +6,6 @@ the bag's start, with the QoS they were offered with. Services `~/pause`, `~/res
 `~/toggle_paused` (std_srvs/Trigger); the `rate` parameter may be changed while playing.
 """
 
-import importlib
 import math
 import sys
 import time
@@ -15,21 +14,11 @@ import yaml
 
 from .reader import Bag, BagReadError, refuse_damaged
 from ..argparsing import OneLineParser
+from ..session import message_class
 
 NODE_NAME = 'saddle_planner_replay'
 #: Longest offset or duration accepted (s): a year, far beyond any bag, still exact in ns.
 LONGEST = 365.0 * 86400.0
-
-
-def message_class(type_name):
-    """Import `pkg/msg/Type`; raise ImportError naming it if it is not installed."""
-    if not type_name:
-        raise ImportError('(no schema recorded)')
-    package, _, name = type_name.replace('/msg/', '/').partition('/')
-    try:
-        return getattr(importlib.import_module(f'{package}.msg'), name)
-    except Exception:           # not installed, or not a type name at all
-        raise ImportError(type_name) from None
 
 
 def _policy(kind, value):

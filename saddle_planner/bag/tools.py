@@ -1,15 +1,12 @@
-"""Offline bag tools behind `gait bag info`, `gait bag recover` and `gait replan`."""
+"""Offline bag tools behind `gait bag info` and `gait bag recover`, and typed reading."""
 
-import json
-import math
 import time
 
 import yaml
 
-from .reader import Bag, BagReadError, refuse_damaged
+from .reader import Bag, BagReadError
 from .writer import BagWriter, Topic
-
-SETPOINTS = ('com_setpoint', 'left_foot_setpoint', 'right_foot_setpoint')
+from ..session import message_class
 
 
 def format_info(info):
@@ -72,24 +69,23 @@ def recover(path, out):
     return writer.written, bag.message_count, bag.damage
 
 
-def typed_topics(bag, wanted):
+def typed_topics(bag, specs):
     """
-    Map each bag topic whose last name part is in `wanted` ({name: (key, class)}) to (key, class).
+    Map each bag topic named as one of `specs` (session TopicSpecs, by last name) to (spec, class).
 
     A topic of that name recorded with another type is refused here, before any bytes are
     deserialised as the wrong type (which rmw answers with an exception, not a clear error).
     """
+    by_name = {spec.last_name: spec for spec in specs}
     found = {}
     for topic, info in bag.topics.items():
-        name = topic.rsplit('/', 1)[-1]
-        if name not in wanted:
+        spec = by_name.get(topic.rsplit('/', 1)[-1])
+        if spec is None:
             continue
-        key, kind = wanted[name]
-        expected = type_name_of(kind)
-        if info.type != expected:
+        if info.type != spec.type_name:
             raise BagReadError(f'{bag.path}: topic {topic} has type {info.type or "(none)"!r}; '
-                               f'expected {expected}')
-        found[topic] = (key, kind)
+                               f'expected {spec.type_name}')
+        found[topic] = (spec, message_class(spec.type_name))
     return found
 
 
@@ -106,69 +102,3 @@ def decode(data, kind, topic, log_time):
     except Exception as error:
         raise BagReadError(f'{topic} at log time {log_time} ns: cannot be read as '
                            f'{type_name_of(kind)}: {error}') from None
-
-
-def pitch_of(orientation):
-    """Return the pitch of a quaternion that rotates about y only."""
-    return 2.0 * math.atan2(orientation.y, orientation.w)
-
-
-def replan(path):
-    """Re-run the planner on a session's recorded commands; largest deviation per setpoint."""
-    from builtin_interfaces.msg import Time
-    from geometry_msgs.msg import PoseStamped
-    from std_msgs.msg import Float64
-
-    from ..model import StepPlanner
-    from ..model.step import COM_X, LEFT_PITCH, LEFT_X, RIGHT_PITCH, RIGHT_X
-    from ..node.parameters import settings_from
-
-    bag = Bag(path)
-    refuse_damaged(bag, 'replan')
-    if not bag.message_count:
-        raise BagReadError(f'{path}: the bag holds no messages')
-    record = bag.metadata.get('saddle_planner')
-    if not record or 'parameters' not in record:
-        raise BagReadError(f'{path}: not a saddle_planner session (no `saddle_planner` '
-                           f'metadata with the parameters)')
-    try:
-        settings = settings_from(json.loads(record['parameters']))
-    except (ValueError, KeyError, TypeError) as error:
-        raise BagReadError(f'{path}: the recorded parameters cannot be used: {error}') from None
-    planner = StepPlanner(settings.subject, settings.planner)
-    topics = typed_topics(bag, {
-        'activation': ('activation', Time), 'applied_command': ('applied', Float64),
-        'com_setpoint': ('com_setpoint', PoseStamped),
-        'left_foot_setpoint': ('left_foot_setpoint', PoseStamped),
-        'right_foot_setpoint': ('right_foot_setpoint', PoseStamped)})
-    if not any(key == 'activation' for key, _ in topics.values()):
-        raise BagReadError(f'{path}: no activation topic: not a saddle_planner session')
-    columns = {'com_setpoint': (COM_X, None), 'left_foot_setpoint': (LEFT_X, LEFT_PITCH),
-               'right_foot_setpoint': (RIGHT_X, RIGHT_PITCH)}
-    worst = {key: {'count': 0, 'position_m': 0.0, 'pitch_rad': 0.0}
-             for key, _ in topics.values() if key in columns}
-    origin = None
-    for topic, _, data, log_time, _ in bag.messages(set(topics)):
-        key, kind = topics[topic]
-        message = decode(data, kind, topic, log_time)
-        if key == 'activation':
-            origin = message.sec * 1_000_000_000 + message.nanosec
-        elif key == 'applied':
-            planner.command(message.data,
-                            None if origin is None else (log_time - origin) * 1e-9)
-        elif origin is not None:
-            stamp = message.header.stamp.sec * 1_000_000_000 + message.header.stamp.nanosec
-            row, _ = planner.sample((stamp - origin) * 1e-9)
-            first, pitch_column = columns[key]
-            position = message.pose.position
-            error = max(abs(position.x - row[first]), abs(position.y - row[first + 1]),
-                        abs(position.z - row[first + 2]))
-            entry = worst[key]
-            entry['count'] += 1
-            entry['position_m'] = max(entry['position_m'], error)
-            if pitch_column is not None:
-                entry['pitch_rad'] = max(entry['pitch_rad'], abs(
-                    pitch_of(message.pose.orientation) - row[pitch_column]))
-    if not any(entry['count'] for entry in worst.values()):
-        raise BagReadError(f'{path}: no setpoints to compare')
-    return worst

@@ -9,6 +9,7 @@ import json
 import math
 import sys
 
+from .. import session
 from ..argparsing import DefaultsShown, OneLineParser
 from ..model import (feasible_speed_range, gait_feasibility, gait_parameters, GaitOptions,
                      InfeasibleGait, load_subject_file, PlannerOptions, SubjectError,
@@ -161,7 +162,7 @@ def write_csv(path, times, values, phase):
 
 def command_plot(args):
     if args.bag:
-        from .plots import plot_session
+        from ..analysis.session_plot import plot_session
         for path in plot_session(args.bag, args.out):
             print(path)
         return 0
@@ -200,10 +201,11 @@ def command_bag_recover(args):
 
 
 def command_replan(args):
-    from ..bag.tools import replan
+    from ..analysis.replan import replan
     worst = replan(args.bag)
     for name, entry in worst.items():
-        pitch = f', pitch {entry["pitch_rad"]:.3g} rad' if name != 'com_setpoint' else ''
+        pitch = (f', pitch {entry["pitch_rad"]:.3g} rad'
+                 if name != session.COM_SETPOINT.last_name else '')
         print(f'{name}: {entry["count"]} setpoints, largest deviation '
               f'{entry["position_m"]:.3g} m{pitch}')
     return 0

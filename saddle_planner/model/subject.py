@@ -11,7 +11,8 @@ import math
 
 import yaml
 
-NODE_NAME = 'saddle_planner'
+from ..session import NODE_NAME
+
 #: The walking speeds over which the paper's regressions were fitted (m/s).
 VALIDATED_SPEEDS = (0.6, 2.2)
 

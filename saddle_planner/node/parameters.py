@@ -14,7 +14,8 @@ import re
 from ..model import GaitOptions, PlannerOptions, SubjectError, SubjectParameters
 from ..model.gait import A_Y_LAWS
 from ..model.planner import HANDOVER_MARGIN
-from ..model.subject import NODE_NAME, RANGES as SUBJECT_RANGES, read_parameter_document
+from ..model.subject import RANGES as SUBJECT_RANGES, read_parameter_document
+from ..session import NODE_NAME
 
 EXECUTORS = ('single_threaded', 'events')
 

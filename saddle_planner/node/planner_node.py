@@ -18,7 +18,7 @@ import time
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import PoseStamped, Twist
+from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 ParameterType, SetParametersResult)
@@ -34,22 +34,15 @@ from .fast_cdr import PoseStampedCdr
 from .parameters import check_value, settings_from, SPEC_BY_NAME, SPECS
 from .plan_ahead import PlanAhead
 from .ticker import Ticker
-from .. import __version__
+from .. import __version__, session
 from ..bag.topics import BagError
 from ..bag.writer_process import BACKLOG_WARNING
 from ..model import PHASE_NAMES, PlannedStep, StepPlanner
+from ..model.frames import pitch_quaternion
 from ..model.planner import Playhead
 from ..model.step import COM_X, COM_Y, COM_Z, LEFT_PITCH, LEFT_X, RIGHT_PITCH, RIGHT_X, SPEED
+from ..session import message_class, NODE_NAME
 
-NODE_NAME = 'saddle_planner'
-SETPOINT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                          reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.VOLATILE)
-LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                         reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
-COMMAND_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                         reliability=ReliabilityPolicy.RELIABLE)
 HOUSEKEEPING_HZ = 20.0
 #: Parameters that take effect at once (initial_speed: at the next activation); and the
 #: diagnostics.* section.
@@ -58,6 +51,15 @@ MCAP_MISSING = ("log.enabled is true but the Python package 'mcap' is not instal
                 'with rosdep (key mcap-ros2-support) or pip (mcap), or set log.enabled:=false')
 #: Longest walk to standing that deactivation waits for (s): from the top speed, several steps.
 STOP_WALK_LIMIT = 10.0
+
+
+def qos_profile(qos):
+    """Return the rclpy QoSProfile of a session contract Qos."""
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=qos.depth,
+                      reliability=(ReliabilityPolicy.RELIABLE if qos.reliable
+                                   else ReliabilityPolicy.BEST_EFFORT),
+                      durability=(DurabilityPolicy.TRANSIENT_LOCAL if qos.transient_local
+                                  else DurabilityPolicy.VOLATILE))
 
 
 def descriptor(spec):
@@ -185,7 +187,8 @@ class PlannerNode(LifecycleNode):
                     raise BagError(MCAP_MISSING) from None
                 from .session_log import SessionLog
                 self.log = SessionLog(settings, self.parameter_values(), self._logged_topics(),
-                                      self.get_fully_qualified_name())
+                                      self._private_name(session.APPLIED_COMMAND),
+                                      self._private_name(session.ACTIVATION))
                 self.get_logger().info(f'logging the session to {self.log.directory}')
             except (BagError, OSError) as error:
                 if settings.log.required:
@@ -203,21 +206,23 @@ class PlannerNode(LifecycleNode):
 
     def _create_entities(self):
         overrides = QoSOverridingOptions.with_default_policies()
-        publisher = self.create_lifecycle_publisher
-        self.com_pub = publisher(PoseStamped, 'com_setpoint', SETPOINT_QOS,
-                                 qos_overriding_options=overrides)
-        self.left_pub = publisher(PoseStamped, 'left_foot_setpoint', SETPOINT_QOS,
-                                  qos_overriding_options=overrides)
-        self.right_pub = publisher(PoseStamped, 'right_foot_setpoint', SETPOINT_QOS,
-                                   qos_overriding_options=overrides)
-        self.phase_pub = publisher(UInt8, 'gait_phase', LATCHED_QOS)
-        self.cycle_pub = publisher(Float64, 'gait_cycle', SETPOINT_QOS)
-        self.path_pub = publisher(Path, 'planned_path', LATCHED_QOS)
-        self.marker_pub = publisher(MarkerArray, 'gait_markers', LATCHED_QOS)
-        self.diagnostics_pub = publisher(DiagnosticArray, '/diagnostics', 10)
+
+        def publisher(topic, **options):
+            return self.create_lifecycle_publisher(
+                message_class(topic.type_name), topic.name, qos_profile(topic.qos), **options)
+        self.com_pub = publisher(session.COM_SETPOINT, qos_overriding_options=overrides)
+        self.left_pub = publisher(session.LEFT_FOOT_SETPOINT, qos_overriding_options=overrides)
+        self.right_pub = publisher(session.RIGHT_FOOT_SETPOINT, qos_overriding_options=overrides)
+        self.phase_pub = publisher(session.GAIT_PHASE)
+        self.cycle_pub = publisher(session.GAIT_CYCLE)
+        self.path_pub = publisher(session.PLANNED_PATH)
+        self.marker_pub = publisher(session.GAIT_MARKERS)
+        self.diagnostics_pub = publisher(session.DIAGNOSTICS)
         self._command_subscriptions = [
-            self.create_subscription(Float64, 'target_speed', self._on_target_speed, COMMAND_QOS),
-            self.create_subscription(Twist, 'cmd_vel', self._on_cmd_vel, COMMAND_QOS)]
+            self.create_subscription(message_class(topic.type_name), topic.name, callback,
+                                     qos_profile(topic.qos))
+            for topic, callback in ((session.TARGET_SPEED, self._on_target_speed),
+                                    (session.CMD_VEL, self._on_cmd_vel))]
         self._stop_service = self.create_service(Trigger, '~/stop', self._on_stop)
         frame = self.settings.frame_id
         self._com_msg, self._left_msg, self._right_msg = (PoseStamped() for _ in range(3))
@@ -231,21 +236,28 @@ class PlannerNode(LifecycleNode):
                             self.right_pub.topic_name, self.phase_pub.topic_name,
                             self.cycle_pub.topic_name)
 
+    def _private_name(self, topic):
+        """Return the resolved name of a node-private (`~/`) contract topic."""
+        return f'{self.get_fully_qualified_name()}/{topic.name[2:]}'
+
     def _logged_topics(self):
-        """Topic, type and QoS of everything the bag records (commands as received)."""
+        """Return (resolved name, type, QoSProfile) of every topic the contract logs."""
+        entities = {session.COM_SETPOINT: self.com_pub, session.LEFT_FOOT_SETPOINT: self.left_pub,
+                    session.RIGHT_FOOT_SETPOINT: self.right_pub,
+                    session.GAIT_PHASE: self.phase_pub, session.GAIT_CYCLE: self.cycle_pub,
+                    session.PLANNED_PATH: self.path_pub, session.GAIT_MARKERS: self.marker_pub,
+                    session.DIAGNOSTICS: self.diagnostics_pub,
+                    session.TARGET_SPEED: self._command_subscriptions[0],
+                    session.CMD_VEL: self._command_subscriptions[1]}
         entries = []
-        for publisher, type_name in (
-                (self.com_pub, 'geometry_msgs/msg/PoseStamped'),
-                (self.left_pub, 'geometry_msgs/msg/PoseStamped'),
-                (self.right_pub, 'geometry_msgs/msg/PoseStamped'),
-                (self.phase_pub, 'std_msgs/msg/UInt8'), (self.cycle_pub, 'std_msgs/msg/Float64'),
-                (self.path_pub, 'nav_msgs/msg/Path'),
-                (self.marker_pub, 'visualization_msgs/msg/MarkerArray'),
-                (self.diagnostics_pub, 'diagnostic_msgs/msg/DiagnosticArray')):
-            entries.append((publisher.topic_name, type_name, publisher.qos_profile))
-        command_types = ('std_msgs/msg/Float64', 'geometry_msgs/msg/Twist')
-        for subscription, type_name in zip(self._command_subscriptions, command_types):
-            entries.append((subscription.topic_name, type_name, COMMAND_QOS))
+        for topic in session.LOGGED:
+            entity = entities.get(topic)
+            if entity is None:                       # written to the bag only
+                entries.append((self._private_name(topic), topic.type_name,
+                                qos_profile(topic.qos)))
+            else:                                    # as offered, overrides included
+                qos = entity.qos_profile if topic.direction == 'out' else qos_profile(topic.qos)
+                entries.append((entity.topic_name, topic.type_name, qos))
         return entries
 
     def on_activate(self, state):
@@ -409,7 +421,7 @@ class PlannerNode(LifecycleNode):
                 position = message.pose.position
                 position.x, position.y, position.z = values[first:first + 3]
                 orientation = message.pose.orientation
-                orientation.y, orientation.w = math.sin(pitch / 2.0), math.cos(pitch / 2.0)
+                orientation.y, orientation.w = pitch_quaternion(pitch)
             self.com_pub.publish(com)
             self.left_pub.publish(left)
             self.right_pub.publish(right)
@@ -532,8 +544,7 @@ class PlannerNode(LifecycleNode):
         pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = (
             float(row[first]), float(row[first + 1]), float(row[first + 2]))
         if pitch is not None:
-            pose.pose.orientation.y = math.sin(pitch / 2.0)
-            pose.pose.orientation.w = math.cos(pitch / 2.0)
+            pose.pose.orientation.y, pose.pose.orientation.w = pitch_quaternion(pitch)
         else:
             pose.pose.orientation.w = 1.0
         return pose

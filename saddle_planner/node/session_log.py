@@ -17,9 +17,6 @@ from ..bag.definitions import qos_dict
 from ..bag.topics import Topic
 from ..bag.writer_process import BagWriterProcess
 
-APPLIED_COMMAND = 'applied_command'    # every speed the planner was given, as it took it
-ACTIVATION = 'activation'              # the plan's time origin at each activation
-
 
 def default_directory(now=None):
     """Return `saddle_planner_<YYYY_MM_DD-HH_MM_SS>` in the working directory, like rosbag2."""
@@ -41,15 +38,17 @@ def offered(qos):
 class SessionLog:
     """A bag writer process set up for the planner node's topics."""
 
-    def __init__(self, settings, parameters, entities, node_name):
-        """`entities`: [(topic name, type name, QoSProfile)]; node_name: fully qualified."""
+    def __init__(self, settings, parameters, entities, applied_topic, activation_topic):
+        """
+        Set up the bag for these topics.
+
+        `entities`: [(resolved name, type name, QoSProfile)] of every logged topic (the session
+        contract's); then the resolved names of its applied-command and activation topics.
+        """
         options = settings.log
         directory = options.directory or default_directory()
-        self.applied_topic = f'{node_name}/{APPLIED_COMMAND}'
-        self.activation_topic = f'{node_name}/{ACTIVATION}'
+        self.applied_topic, self.activation_topic = applied_topic, activation_topic
         topics = [Topic(name, type_name, offered(qos)) for name, type_name, qos in entities]
-        topics.append(Topic(self.applied_topic, 'std_msgs/msg/Float64'))
-        topics.append(Topic(self.activation_topic, 'builtin_interfaces/msg/Time'))
         subject = settings.subject.as_dict()
         custom = {'saddle_planner.version': __version__,
                   'saddle_planner.subject': yaml.safe_dump(subject, sort_keys=False),

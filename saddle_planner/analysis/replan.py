@@ -1,0 +1,70 @@
+"""
+`gait replan`: re-run the planner on a session's recorded commands and compare its setpoints.
+
+The bag holds the resolved parameters, each activation's time origin and every command the
+planner took, at the time it took it; fed the same, the planner reproduces the recorded
+setpoints exactly (docs/model.md, section 4), so any deviation is real.
+"""
+
+import json
+
+from .. import session
+from ..bag.reader import Bag, BagReadError, refuse_damaged
+from ..bag.tools import decode, typed_topics
+from ..model import StepPlanner
+from ..model.frames import quaternion_pitch
+from ..model.step import COM_X, LEFT_PITCH, LEFT_X, RIGHT_PITCH, RIGHT_X
+from ..node.parameters import settings_from
+
+#: Each setpoint topic: its first position channel and its pitch channel (None: the CoM).
+COLUMNS = {session.COM_SETPOINT.last_name: (COM_X, None),
+           session.LEFT_FOOT_SETPOINT.last_name: (LEFT_X, LEFT_PITCH),
+           session.RIGHT_FOOT_SETPOINT.last_name: (RIGHT_X, RIGHT_PITCH)}
+
+
+def replan(path):
+    """Re-run the planner on a session's recorded commands; largest deviation per setpoint."""
+    bag = Bag(path)
+    refuse_damaged(bag, 'replan')
+    if not bag.message_count:
+        raise BagReadError(f'{path}: the bag holds no messages')
+    record = bag.metadata.get('saddle_planner')
+    if not record or 'parameters' not in record:
+        raise BagReadError(f'{path}: not a saddle_planner session (no `saddle_planner` '
+                           f'metadata with the parameters)')
+    try:
+        settings = settings_from(json.loads(record['parameters']))
+    except (ValueError, KeyError, TypeError) as error:
+        raise BagReadError(f'{path}: the recorded parameters cannot be used: {error}') from None
+    planner = StepPlanner(settings.subject, settings.planner)
+    topics = typed_topics(bag, (session.ACTIVATION, session.APPLIED_COMMAND) + session.SETPOINTS)
+    if not any(spec is session.ACTIVATION for spec, _ in topics.values()):
+        raise BagReadError(f'{path}: no activation topic: not a saddle_planner session')
+    worst = {spec.last_name: {'count': 0, 'position_m': 0.0, 'pitch_rad': 0.0}
+             for spec, _ in topics.values() if spec in session.SETPOINTS}
+    origin = None
+    for topic, _, data, log_time, _ in bag.messages(set(topics)):
+        spec, kind = topics[topic]
+        message = decode(data, kind, topic, log_time)
+        if spec is session.ACTIVATION:
+            origin = message.sec * 1_000_000_000 + message.nanosec
+        elif spec is session.APPLIED_COMMAND:
+            planner.command(message.data,
+                            None if origin is None else (log_time - origin) * 1e-9)
+        elif origin is not None:
+            stamp = message.header.stamp.sec * 1_000_000_000 + message.header.stamp.nanosec
+            row, _ = planner.sample((stamp - origin) * 1e-9)
+            first, pitch_column = COLUMNS[spec.last_name]
+            position = message.pose.position
+            error = max(abs(position.x - row[first]), abs(position.y - row[first + 1]),
+                        abs(position.z - row[first + 2]))
+            entry = worst[spec.last_name]
+            entry['count'] += 1
+            entry['position_m'] = max(entry['position_m'], error)
+            if pitch_column is not None:
+                orientation = message.pose.orientation
+                entry['pitch_rad'] = max(entry['pitch_rad'], abs(
+                    quaternion_pitch(orientation.y, orientation.w) - row[pitch_column]))
+    if not any(entry['count'] for entry in worst.values()):
+        raise BagReadError(f'{path}: no setpoints to compare')
+    return worst
