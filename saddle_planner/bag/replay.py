@@ -14,6 +14,7 @@ import yaml
 
 from .reader import Bag, BagReadError, refuse_damaged
 from ..argparsing import OneLineParser
+from ..ros_entry import run_node
 from ..session import message_class
 
 NODE_NAME = 'saddle_planner_replay'
@@ -230,10 +231,8 @@ def main(args=None):
     except (BagReadError, OSError) as error:
         print(f'replay: error: {error}', file=sys.stderr)
         return 2
-    rclpy.init(args=ros_argv)
-    node, status = None, 0
-    try:
-        node = rclpy.create_node(NODE_NAME)
+
+    def spin(node):
         player = Player(node, bag, options)
         for type_name, topics in player.missing.items():
             problem = 'has no schema' if type_name.startswith('(') else 'is not installed'
@@ -244,24 +243,21 @@ def main(args=None):
             return 2
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        if options.wait_for_subscribers:
-            player.wait_for_subscribers(executor, options.wait_for_subscribers)
-        while player.play_once(executor, rclpy.ok) and options.loop:
-            pass
-        player.wait_for_acks()
+        try:
+            if options.wait_for_subscribers:
+                player.wait_for_subscribers(executor, options.wait_for_subscribers)
+            while player.play_once(executor, rclpy.ok) and options.loop:
+                pass
+            player.wait_for_acks()
+        except (KeyboardInterrupt, ExternalShutdownException):
+            raise
+        except Exception as error:     # a damaged bag or a fault: one line, never a traceback
+            print(f'replay: error: {error if isinstance(error, BagReadError) else repr(error)}',
+                  file=sys.stderr)
+            return 2
         print(f'replay: published {player.published} messages', file=sys.stderr)
-        status = 1 if player.missing else 0
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except Exception as error:         # a damaged bag or a fault: one line, never a traceback
-        print(f'replay: error: {error if isinstance(error, BagReadError) else repr(error)}',
-              file=sys.stderr)
-        status = 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return status
+        return 1 if player.missing else 0
+    return run_node(ros_argv, lambda: rclpy.create_node(NODE_NAME), spin)
 
 
 if __name__ == '__main__':

@@ -10,10 +10,11 @@ import sys
 import rclpy
 from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
                               ParameterException)
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.lifecycle import TransitionCallbackReturn
 
 from .parameters import check_parameter_files, ParameterFileError
+from ..ros_entry import ExitStatus, run_node
 
 
 def make_executor(kind):
@@ -38,16 +39,17 @@ def main(args=None):
         print(f'saddle_planner: error: {error}', file=sys.stderr)
         return 2
     sys.setswitchinterval(SWITCH_INTERVAL)
-    rclpy.init(args=argv)
-    node = None
-    try:
+
+    def build():
         from .planner_node import PlannerNode
         try:
-            node = PlannerNode(parameter_sources=sources)
+            return PlannerNode(parameter_sources=sources)
         except (InvalidParameterTypeException, InvalidParameterValueException,
                 ParameterException) as error:
             print(f'saddle_planner: error: {error}', file=sys.stderr)
-            return 2
+            raise ExitStatus(2) from None
+
+    def spin(node):
         executor = make_executor(node.get_parameter('executor').value)
         executor.add_node(node)
         if node.get_parameter('autostart').value:
@@ -57,15 +59,12 @@ def main(args=None):
         # spin_once with a timeout: EventsExecutor.spin() ignores signals in this rclpy.
         while rclpy.ok():
             executor.spin_once(timeout_sec=0.2)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.stop_ticking()
-            node.close_log()
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+        return 0
+
+    def cleanup(node):
+        node.stop_ticking()
+        node.close_log()
+    return run_node(argv, build, spin, cleanup)
 
 
 if __name__ == '__main__':

@@ -11,12 +11,12 @@ import sys
 import time
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from std_msgs.msg import Float64
 
 from ..argparsing import OneLineParser
 from ..model.offline import ProfileError, read_profile
+from ..ros_entry import run_node
 
 PRESETS = {
     # ramp up, hold, ramp down, stop
@@ -98,24 +98,18 @@ def main(args=None):
         print(f'speed_profile: error: --no-planner-timeout {options.no_planner_timeout}; '
               f'allowed: 0 < seconds <= 86400', file=sys.stderr)
         return 2
-    rclpy.init(args=argv)
-    node, status = None, 0
-    try:
-        node = SpeedProfile(profile, options.rate, options.loop, options.no_planner_timeout)
+
+    def spin(node):
         while rclpy.ok() and not node.finished and not node.abandoned:
             rclpy.spin_once(node, timeout_sec=0.1)
         if node.abandoned:
             print(f'speed_profile: no planner has subscribed to {node.publisher.topic_name} '
                   f'for {options.no_planner_timeout:g} s; is it running, with the same '
                   f'ROS_DOMAIN_ID and namespace? Exiting.', file=sys.stderr)
-            status = 1
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return status
+            return 1
+        return 0
+    return run_node(argv, lambda: SpeedProfile(profile, options.rate, options.loop,
+                                               options.no_planner_timeout), spin)
 
 
 if __name__ == '__main__':

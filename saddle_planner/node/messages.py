@@ -1,0 +1,92 @@
+"""
+The node's outgoing messages, built from planner rows: message classes only, no rclpy.
+
+`Setpoints` holds the three PoseStamped the tick reuses and fills them in place; the others are
+built on the housekeeping timer for visualisation. Orientation comes from model/frames.py.
+"""
+
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Path
+from visualization_msgs.msg import Marker, MarkerArray
+
+from ..model import PlannedStep
+from ..model.frames import pitch_quaternion
+from ..model.step import COM_X, COM_Y, COM_Z, LEFT_PITCH, LEFT_X, RIGHT_PITCH, RIGHT_X
+
+#: Poses per planned step in planned_path (enough to draw it, few enough to send at 5 Hz).
+PATH_POSES_PER_STEP = 25
+FOOT_COLOURS = ((0.1, 0.4, 1.0), (1.0, 0.3, 0.1))      # left blue, right orange
+COM_COLOUR = (0.1, 0.8, 0.2)
+
+
+class Setpoints:
+    """The CoM, left and right foot PoseStamped, reused tick after tick."""
+
+    def __init__(self, frame_id):
+        self.com, self.left, self.right = PoseStamped(), PoseStamped(), PoseStamped()
+        for message in (self.com, self.left, self.right):
+            message.header.frame_id = frame_id
+            message.pose.orientation.w = 1.0
+
+    def fill(self, values, stamp):
+        """Write a planner row (a list, see step.CHANNELS) and the stamp into the messages."""
+        com, left, right = self.com, self.left, self.right
+        com.header.stamp = left.header.stamp = right.header.stamp = stamp
+        position = com.pose.position
+        position.x, position.y, position.z = values[COM_X], values[COM_Y], values[COM_Z]
+        for message, first, pitch in ((left, LEFT_X, values[LEFT_PITCH]),
+                                      (right, RIGHT_X, values[RIGHT_PITCH])):
+            position = message.pose.position
+            position.x, position.y, position.z = values[first:first + 3]
+            orientation = message.pose.orientation
+            orientation.y, orientation.w = pitch_quaternion(pitch)
+
+
+def pose_stamped(frame_id, stamp_ns, row, first, pitch=None):
+    """Return a PoseStamped of the position at row[first:first + 3] (and a pitch, if given)."""
+    pose = PoseStamped()
+    pose.header.frame_id = frame_id
+    pose.header.stamp.sec, pose.header.stamp.nanosec = divmod(int(stamp_ns), 1_000_000_000)
+    pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = (
+        float(row[first]), float(row[first + 1]), float(row[first + 2]))
+    if pitch is None:
+        pose.pose.orientation.w = 1.0
+    else:
+        pose.pose.orientation.y, pose.pose.orientation.w = pitch_quaternion(float(pitch))
+    return pose
+
+
+def planned_path(plan, origin_ns, frame_id, stamp):
+    """Return the CoM path of the step under way and the planned-ahead one, as a nav Path."""
+    path = Path()
+    path.header.frame_id = frame_id
+    path.header.stamp = stamp
+    for planned in (plan.current, plan.upcoming):
+        if not isinstance(planned, PlannedStep):
+            continue
+        stride = max(1, len(planned.times) // PATH_POSES_PER_STEP)
+        for tau, row in zip(planned.times[::stride], planned.values[::stride]):
+            stamp_ns = origin_ns + (planned.start_time + tau) * 1e9
+            path.poses.append(pose_stamped(frame_id, stamp_ns, row, COM_X))
+    return path
+
+
+def gait_markers(row, header, foot_cor_distance):
+    """Return the feet (boxes as long as the foot, pitched) and the CoM (a sphere) of a row."""
+    markers = MarkerArray()
+    for ident, (first, pitch, colour) in enumerate((
+            (LEFT_X, row[LEFT_PITCH], FOOT_COLOURS[0]),
+            (RIGHT_X, row[RIGHT_PITCH], FOOT_COLOURS[1]),
+            (COM_X, None, COM_COLOUR))):
+        marker = Marker()
+        marker.header = header
+        marker.ns, marker.id = 'saddle_planner', ident
+        marker.type = Marker.CUBE if pitch is not None else Marker.SPHERE
+        marker.action = Marker.ADD
+        marker.pose = pose_stamped(header.frame_id, 0, row, first, pitch).pose
+        marker.scale.x, marker.scale.y, marker.scale.z = (
+            (2.0 * foot_cor_distance, 0.09, 0.02) if pitch is not None else (0.08, 0.08, 0.08))
+        marker.color.r, marker.color.g, marker.color.b = colour
+        marker.color.a = 0.9
+        markers.markers.append(marker)
+    return markers
