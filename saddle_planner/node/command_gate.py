@@ -19,7 +19,6 @@ class CommandCounts:
     clamped: int = 0            # outside the speed limits, clamped
     flood_dropped: int = 0      # beyond max_rate in one second
     timeouts: int = 0           # the source fell silent while walking
-    tick_errors: int = 0        # ticks that raised (kept here with the other faults)
 
 
 class CommandGate:

@@ -106,7 +106,8 @@ SPECS = _subject_specs() + [
     Spec('realtime.priority', 0, 'SCHED_FIFO priority of the tick thread (1-98); 0: the '
          'normal scheduler. Needs CAP_SYS_NICE or an rtprio limit; refused with a warning '
          'where the OS does not allow it', True, 0, 98),
-    Spec('realtime.cpu', -1, 'pin the tick thread to this CPU; -1: any CPU', True, -1, 1023),
+    Spec('realtime.cpu', -1, 'pin the tick thread to this CPU; -1: any CPU (a CPU this '
+         'process may not use fails configure)', True, -1, 1023),
     Spec('realtime.lock_memory', False, 'lock the process memory (mlockall) so that no page '
          'fault stalls a tick; refused with a warning where not permitted'),
     Spec('diagnostics.window', 5.0, 'diagnostics report the achieved rate and late ticks over '
@@ -382,3 +383,27 @@ def settings_from(values):
         status_period=values['status_period'], executor=values['executor'],
         log=section(LogOptions, 'log.'), realtime=section(RealtimeOptions, 'realtime.'),
         diagnostics=section(DiagnosticsOptions, 'diagnostics.'))
+
+
+def parameter_table():
+    """Return the README's parameter table (markdown) from SPECS: one source for both."""
+    kinds = {bool: 'bool', float: 'double', int: 'integer', str: 'string'}
+    rows = ['| parameter | type | default | range / values | at run time | meaning |',
+            '|---|---|---|---|---|---|']
+    for spec in SPECS:
+        default = spec.default
+        if isinstance(default, bool):
+            shown_default = 'true' if default else 'false'
+        elif isinstance(default, str):
+            shown_default = f'`{default}`' if default else "`''`"
+        else:
+            shown_default = repr(default)
+        if spec.choices:
+            allowed = ', '.join(spec.choices)
+        elif spec.low is not None:
+            allowed = f'{spec.low:g} to {spec.high:g}'
+        else:
+            allowed = ''
+        rows.append(f'| `{spec.name}` | {kinds[type(default)]} | {shown_default} | {allowed} | '
+                    f'{"read-only" if spec.read_only else "yes"} | {spec.description} |')
+    return '\n'.join(rows) + '\n'

@@ -9,7 +9,7 @@ the executor's thread and the segment after each boundary is planned on the plan
 the session bag is written by a child process.
 """
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 import gc
 import math
 import sys
@@ -18,8 +18,6 @@ import time
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import PoseStamped
-from nav_msgs.msg import Path
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 ParameterType, SetParametersResult)
 from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
@@ -27,20 +25,20 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.qos_overriding_options import QoSOverridingOptions
 from std_msgs.msg import Float64, UInt8
 from std_srvs.srv import Trigger
-from visualization_msgs.msg import Marker, MarkerArray
 
 from . import health, realtime
+from .command_gate import CommandGate, FLOODED
 from .fast_cdr import PoseStampedCdr
+from .messages import gait_markers, planned_path, Setpoints
 from .parameters import check_value, settings_from, SPEC_BY_NAME, SPECS
 from .plan_ahead import PlanAhead
 from .ticker import Ticker
 from .. import __version__, session
 from ..bag.topics import BagError
 from ..bag.writer_process import BACKLOG_WARNING
-from ..model import PHASE_NAMES, PlannedStep, StepPlanner
-from ..model.frames import pitch_quaternion
+from ..model import PHASE_NAMES, StepPlanner
 from ..model.planner import Playhead
-from ..model.step import COM_X, COM_Y, COM_Z, LEFT_PITCH, LEFT_X, RIGHT_PITCH, RIGHT_X, SPEED
+from ..model.step import SPEED
 from ..session import message_class, NODE_NAME
 
 HOUSEKEEPING_HZ = 20.0
@@ -80,15 +78,21 @@ def descriptor(spec):
     return result
 
 
-class Counters:
-    """What diagnostics report about commands and errors (ticks are the Ticker's)."""
+@dataclass
+class Activation:
+    """What one activation of the node keeps: made in on_activate, dropped with it."""
 
-    def __init__(self):
-        self.tick_errors = 0
-        self.rejected = 0
-        self.clamped = 0
-        self.flood_dropped = 0
-        self.timeouts = 0
+    origin_ns: int                  # the plan's time origin (node clock)
+    cycle_every: int                # publish gait_cycle every this many ticks
+    gate: CommandGate
+    health: health.HealthWindow
+    last_phase: int = -1
+    row: list = None                # the latest published planner row
+    tick_errors: int = 0
+    next_visual_ns: int = 0
+    next_diagnostics_ns: int = 0
+    next_status_ns: int = 0
+    judged: health.Health = None    # the latest diagnostics verdict
 
 
 DIAGNOSTIC_LEVELS = {health.OK: DiagnosticStatus.OK, health.WARN: DiagnosticStatus.WARN,
@@ -111,12 +115,17 @@ class PlannerNode(LifecycleNode):
         self._ticker = None
         self._playhead = None
         self._plan_ahead = None
-        self._health = None
         self._start_timer = None
         self._housekeeping_timer = None
         self.log = None
         self._plan_lock = threading.Lock()   # planning: executor and planning thread, not tick
-        self._counters = Counters()
+        self._run = None                     # Activation, while active
+        self.com_pub = self.left_pub = self.right_pub = None
+        self.phase_pub = self.cycle_pub = self.path_pub = self.marker_pub = None
+        self.diagnostics_pub = None
+        self._command_subscriptions = []
+        self._stop_service = None
+        self._setpoints = self._cdr = self._phase_msg = self._cycle_msg = None
         self._warned = {}
 
     # ---- lifecycle ---------------------------------------------------------------------
@@ -225,10 +234,7 @@ class PlannerNode(LifecycleNode):
                                     (session.CMD_VEL, self._on_cmd_vel))]
         self._stop_service = self.create_service(Trigger, '~/stop', self._on_stop)
         frame = self.settings.frame_id
-        self._com_msg, self._left_msg, self._right_msg = (PoseStamped() for _ in range(3))
-        for message in (self._com_msg, self._left_msg, self._right_msg):
-            message.header.frame_id = frame
-            message.pose.orientation.w = 1.0
+        self._setpoints = Setpoints(frame)
         self._phase_msg, self._cycle_msg = UInt8(), Float64()
         self._cdr = PoseStampedCdr(frame)
         # Resolved names, looked up once (topic_name calls into rcl) for the per-tick log writes.
@@ -263,23 +269,19 @@ class PlannerNode(LifecycleNode):
     def on_activate(self, state):
         super().on_activate(state)
         settings = self.settings
-        self._origin_ns = self.get_clock().now().nanoseconds
+        origin_ns = self.get_clock().now().nanoseconds
+        self._run = Activation(
+            origin_ns=origin_ns,
+            cycle_every=max(1, int(round(settings.rate_hz / settings.cycle_rate_hz))),
+            gate=CommandGate(settings.max_command_rate, settings.command_timeout),
+            health=health.HealthWindow(settings.diagnostics.window,
+                                       settings.diagnostics.late_warn_percent,
+                                       1.0 / settings.rate_hz),
+            next_diagnostics_ns=origin_ns + 1_000_000_000)      # once ticks have run
         if self.log is not None:
             origin = Time()
-            origin.sec, origin.nanosec = divmod(self._origin_ns, 1_000_000_000)
-            self.log.write(self.log.activation_topic, origin, self._origin_ns)
-        self._cycle_every = max(1, int(round(settings.rate_hz / settings.cycle_rate_hz)))
-        self._last_phase = -1
-        self._row = None
-        self._last_command_ns = None
-        self._timed_out = False
-        self._command_window = (0, 0)
-        self._next_visual_ns = self._next_status_ns = 0
-        self._next_diagnostics_ns = self._origin_ns + 1_000_000_000   # once ticks have run
-        self._health = health.HealthWindow(settings.diagnostics.window,
-                                           settings.diagnostics.late_warn_percent,
-                                           1.0 / settings.rate_hz)
-        self._last_health = None
+            origin.sec, origin.nanosec = divmod(origin_ns, 1_000_000_000)
+            self.log.write(self.log.activation_topic, origin, origin_ns)
         self._playhead = Playhead()
         self._plan_ahead = PlanAhead(self.planner, self._plan_lock, self._on_plan_error)
         if settings.initial_speed > 0.0:
@@ -390,14 +392,14 @@ class PlannerNode(LifecycleNode):
     def _destroy_entities(self):
         for name in ('com_pub', 'left_pub', 'right_pub', 'phase_pub', 'cycle_pub', 'path_pub',
                      'marker_pub', 'diagnostics_pub'):
-            publisher = getattr(self, name, None)
+            publisher = getattr(self, name)
             if publisher is not None:
                 self.destroy_lifecycle_publisher(publisher)
                 setattr(self, name, None)
-        for subscription in getattr(self, '_command_subscriptions', []):
+        for subscription in self._command_subscriptions:
             self.destroy_subscription(subscription)
         self._command_subscriptions = []
-        if getattr(self, '_stop_service', None) is not None:
+        if self._stop_service is not None:
             self.destroy_service(self._stop_service)
             self._stop_service = None
 
@@ -406,22 +408,15 @@ class PlannerNode(LifecycleNode):
         try:
             now = self.get_clock().now()
             now_ns = now.nanoseconds
+            run = self._run
             row, phase, event = self._playhead.sample(
-                self.planner.plan, (now_ns - self._origin_ns) * 1e-9)
+                self.planner.plan, (now_ns - run.origin_ns) * 1e-9)
             if event is not None:
                 self._plan_ahead.notify(event)          # planned on the planning thread
             values = row.tolist()
-            stamp = now.to_msg()
-            com, left, right = self._com_msg, self._left_msg, self._right_msg
-            com.header.stamp = left.header.stamp = right.header.stamp = stamp
-            position = com.pose.position
-            position.x, position.y, position.z = values[COM_X], values[COM_Y], values[COM_Z]
-            for message, first, pitch in ((left, LEFT_X, values[LEFT_PITCH]),
-                                          (right, RIGHT_X, values[RIGHT_PITCH])):
-                position = message.pose.position
-                position.x, position.y, position.z = values[first:first + 3]
-                orientation = message.pose.orientation
-                orientation.y, orientation.w = pitch_quaternion(pitch)
+            setpoints = self._setpoints
+            setpoints.fill(values, now.to_msg())
+            com, left, right = setpoints.com, setpoints.left, setpoints.right
             self.com_pub.publish(com)
             self.left_pub.publish(left)
             self.right_pub.publish(right)
@@ -432,23 +427,23 @@ class PlannerNode(LifecycleNode):
                 write(com_topic, cdr(com), now_ns)
                 write(left_topic, cdr(left), now_ns)
                 write(right_topic, cdr(right), now_ns)
-            if phase != self._last_phase:
+            if phase != run.last_phase:
                 self._phase_msg.data = phase
                 self.phase_pub.publish(self._phase_msg)
-                self._last_phase = phase
+                run.last_phase = phase
                 if log is not None:
                     log.write(phase_topic, self._phase_msg, now_ns)
-            if self._ticker.ticks % self._cycle_every == 0:
+            if self._ticker.ticks % run.cycle_every == 0:
                 self._cycle_msg.data = values[-1]
                 self.cycle_pub.publish(self._cycle_msg)
                 if log is not None:
                     log.write(cycle_topic, self._cycle_msg, now_ns)
-            self._row = values
+            run.row = values
         except Exception as error:          # never let a tick kill the node or the thread
             if not self.context.ok():       # Ctrl-C / SIGTERM: rclpy is shutting down
                 self._ticker.stop()
                 return
-            self._counters.tick_errors += 1
+            self._run.tick_errors += 1
             self._warn_throttled('tick', f'tick failed: {error!r}')
 
     # ---- commands ---------------------------------------------------------------------
@@ -467,38 +462,30 @@ class PlannerNode(LifecycleNode):
                 self.log.write(source, msg, now_ns)         # as received, bad ones too
             if self.planner is None or self._ticker is None:
                 return
-            second, count = self._command_window
-            if now_ns // 1_000_000_000 != second:
-                second, count = now_ns // 1_000_000_000, 0
-            count += 1
-            self._command_window = (second, count)
-            if count > self.settings.max_command_rate:
-                self._counters.flood_dropped += 1
+            if self._run.gate.admit(now_ns) == FLOODED:
                 self._warn_throttled('flood', f'{source}: more than '
                                      f'{self.settings.max_command_rate:g} commands/s; dropping')
                 return
-            self._last_command_ns = now_ns
-            self._timed_out = False
             self._command(value, source)
         except Exception as error:
             self._warn_throttled('receive', f'{source}: command not handled: {error!r}')
 
     def _plan_time(self):
         """Return the plan's time now (s since activation), or None before any activation."""
-        origin = getattr(self, '_origin_ns', None)
-        return None if origin is None else (self.get_clock().now().nanoseconds - origin) * 1e-9
+        if self._run is None:
+            return None
+        return (self.get_clock().now().nanoseconds - self._run.origin_ns) * 1e-9
 
     def _command(self, value, source):
         with self._plan_lock:
             now_ns = self.get_clock().now().nanoseconds
-            result = self.planner.command(value, (now_ns - self._origin_ns) * 1e-9)
+            result = self.planner.command(value, (now_ns - self._run.origin_ns) * 1e-9)
             if self.log is not None and result.status != 'rejected':
                 self.log.write(self.log.applied_topic, Float64(data=result.applied), now_ns)
+        self._run.gate.judged(result.status)
         if result.status == 'rejected':
-            self._counters.rejected += 1
             self._warn_throttled('rejected', f'{source}: rejected: {result.reason}')
         elif result.status == 'clamped':
-            self._counters.clamped += 1
             self._warn_throttled('clamped', f'{source}: {result.reason}')
         return result
 
@@ -516,84 +503,43 @@ class PlannerNode(LifecycleNode):
     def _housekeeping(self):
         try:
             now = self.get_clock().now()
-            now_ns = now.nanoseconds
-            timeout = self.settings.command_timeout
-            if (timeout > 0.0 and self._last_command_ns is not None and not self._timed_out
-                    and now_ns - self._last_command_ns > timeout * 1e9):
-                self._timed_out = True
-                self._counters.timeouts += 1
+            now_ns, run = now.nanoseconds, self._run
+            if run.gate.timed_out(now_ns):
                 self._command(0.0, 'command_timeout')
-                self.get_logger().warning(f'no command for {timeout:g} s: stopping safely')
-            if now_ns >= self._next_visual_ns:
-                self._next_visual_ns = now_ns + int(1e9 / self.settings.visualization_rate_hz)
+                self.get_logger().warning(f'no command for {run.gate.timeout:g} s: stopping '
+                                          f'safely')
+            if now_ns >= run.next_visual_ns:
+                run.next_visual_ns = now_ns + int(1e9 / self.settings.visualization_rate_hz)
                 self._publish_visuals(now)
-            if now_ns >= self._next_diagnostics_ns:
-                self._next_diagnostics_ns = now_ns + 1_000_000_000
+            if now_ns >= run.next_diagnostics_ns:
+                run.next_diagnostics_ns = now_ns + 1_000_000_000
                 self._publish_diagnostics(now)
             period = self.settings.status_period
-            if period > 0.0 and now_ns >= self._next_status_ns:
-                self._next_status_ns = now_ns + int(period * 1e9)
+            if period > 0.0 and now_ns >= run.next_status_ns:
+                run.next_status_ns = now_ns + int(period * 1e9)
                 self._print_status()
         except Exception as error:
             self._warn_throttled('housekeeping', f'housekeeping failed: {error!r}')
 
-    def _pose_at(self, stamp_ns, row, first, pitch=None):
-        pose = PoseStamped()
-        pose.header.frame_id = self.settings.frame_id
-        pose.header.stamp.sec, pose.header.stamp.nanosec = divmod(int(stamp_ns), 1_000_000_000)
-        pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = (
-            float(row[first]), float(row[first + 1]), float(row[first + 2]))
-        if pitch is not None:
-            pose.pose.orientation.y, pose.pose.orientation.w = pitch_quaternion(pitch)
-        else:
-            pose.pose.orientation.w = 1.0
-        return pose
-
     def _publish_visuals(self, now):
-        planner = self.planner
-        path = Path()
-        path.header.frame_id = self.settings.frame_id
-        path.header.stamp = now.to_msg()
-        markers = MarkerArray()
-        plan = planner.plan                      # the immutable plan the tick plays
-        for planned in (plan.current, plan.upcoming):
-            if not isinstance(planned, PlannedStep):
-                continue
-            stride = max(1, len(planned.times) // 25)
-            for tau, row in zip(planned.times[::stride], planned.values[::stride]):
-                stamp = self._origin_ns + (planned.start_time + tau) * 1e9
-                path.poses.append(self._pose_at(stamp, row, COM_X))
+        path = planned_path(self.planner.plan, self._run.origin_ns, self.settings.frame_id,
+                            now.to_msg())
         self.path_pub.publish(path)
         if self.log is not None:                 # so that Foxglove and RViz show the session
             self.log.write(self.path_pub.topic_name, path, now.nanoseconds)
-        row = getattr(self, '_row', None)
-        if row is None:
+        if self._run.row is None:
             return
-        d = self.settings.subject.foot_cor_distance
-        for ident, (first, pitch, colour) in enumerate((
-                (LEFT_X, row[LEFT_PITCH], (0.1, 0.4, 1.0)),
-                (RIGHT_X, row[RIGHT_PITCH], (1.0, 0.3, 0.1)),
-                (COM_X, None, (0.1, 0.8, 0.2)))):
-            marker = Marker()
-            marker.header = path.header
-            marker.ns, marker.id = 'saddle_planner', ident
-            marker.type = Marker.CUBE if pitch is not None else Marker.SPHERE
-            marker.action = Marker.ADD
-            marker.pose = self._pose_at(0, row, first, pitch).pose
-            marker.scale.x, marker.scale.y, marker.scale.z = (
-                (2.0 * d, 0.09, 0.02) if pitch is not None else (0.08, 0.08, 0.08))
-            marker.color.r, marker.color.g, marker.color.b = colour
-            marker.color.a = 0.9
-            markers.markers.append(marker)
+        markers = gait_markers(self._run.row, path.header,
+                               self.settings.subject.foot_cor_distance)
         self.marker_pub.publish(markers)
         if self.log is not None:
             self.log.write(self.marker_pub.topic_name, markers, now.nanoseconds)
 
     def status_values(self):
         """Return the current gait figures for diagnostics and the status line."""
-        planner, counters, judged = self.planner, self._counters, self._last_health
-        row = getattr(self, '_row', None)
-        phase = PHASE_NAMES[self._last_phase] if self._last_phase >= 0 else 'none'
+        planner, run = self.planner, self._run
+        counters, judged, row = run.gate.counts, run.judged, run.row
+        phase = PHASE_NAMES[run.last_phase] if run.last_phase >= 0 else 'none'
         writer = self.log.writer if self.log else None
         return {
             'achieved_rate_hz': judged.achieved_rate_hz if judged else 0.0,
@@ -602,7 +548,7 @@ class PlannerNode(LifecycleNode):
             'late_ticks': self._ticker.late,
             'ticks': self._ticker.ticks,
             'plan_not_ready_ticks': self._playhead.starved,
-            'tick_errors': counters.tick_errors,
+            'tick_errors': run.tick_errors,
             'planning_errors': self._plan_ahead.errors if self._plan_ahead else 0,
             'rejected_commands': counters.rejected,
             'clamped_commands': counters.clamped,
@@ -629,17 +575,17 @@ class PlannerNode(LifecycleNode):
         }
 
     def _publish_diagnostics(self, now):
-        counters, ticker, writer = self._counters, self._ticker, (
-            self.log.writer if self.log else None)
+        run, ticker, writer = self._run, self._ticker, (self.log.writer if self.log else None)
+        counters = run.gate.counts
         log_error = log_behind = None
         if writer is not None and writer.error:
             log_error = f'{writer.error}; {writer.dropped} messages not logged'
             self._warn_throttled('log', f'LOGGING FAILED: {log_error}', 10.0)
         elif writer is not None and writer.pending > BACKLOG_WARNING:
             log_behind = f'{writer.pending} messages wait for the writer process'
-        self._last_health = judged = self._health.assess(
+        run.judged = judged = run.health.assess(
             health.Counters(time=time.monotonic(), ticks=ticker.ticks, late=ticker.late,
-                            starved=self._playhead.starved, tick_errors=counters.tick_errors,
+                            starved=self._playhead.starved, tick_errors=run.tick_errors,
                             plan_errors=self._plan_ahead.errors if self._plan_ahead else 0,
                             rejected=counters.rejected, flood_dropped=counters.flood_dropped,
                             timeouts=counters.timeouts),
@@ -707,9 +653,12 @@ class PlannerNode(LifecycleNode):
                 self.get_logger().warning(note)
         if diagnostics and self.settings is not None:
             settings['diagnostics'] = replace(self.settings.diagnostics, **diagnostics)
-            if self._health is not None:          # the window in use takes them at once
-                self._health.window = settings['diagnostics'].window
-                self._health.late_warn_percent = settings['diagnostics'].late_warn_percent
+            if self._run is not None:             # the window in use takes them at once
+                self._run.health.window = settings['diagnostics'].window
+                self._run.health.late_warn_percent = settings['diagnostics'].late_warn_percent
         if settings and self.settings is not None:
             self.settings = replace(self.settings, **settings)    # read afresh by every user
+            if self._run is not None:             # the gate in use takes them at once
+                self._run.gate.max_rate = self.settings.max_command_rate
+                self._run.gate.timeout = self.settings.command_timeout
         return SetParametersResult(successful=True)
