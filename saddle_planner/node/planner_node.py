@@ -42,9 +42,8 @@ from ..model.step import SPEED
 from ..session import message_class, NODE_NAME
 
 HOUSEKEEPING_HZ = 20.0
-#: Parameters that take effect at once (initial_speed: at the next activation); and the
-#: diagnostics.* section.
-RUNTIME_SETTINGS = ('command_timeout', 'max_command_rate', 'status_period', 'initial_speed')
+#: Run-time parameters the planner itself applies (the others: Settings fields and diagnostics.*).
+SPEED_LIMITS = ('min_speed', 'max_speed', 'max_speed_change_per_step')
 MCAP_MISSING = ("log.enabled is true but the Python package 'mcap' is not installed: install it "
                 'with rosdep (key mcap-ros2-support) or pip (mcap), or set log.enabled:=false')
 #: Longest walk to standing that deactivation waits for (s): from the top speed, several steps.
@@ -623,24 +622,25 @@ class PlannerNode(LifecycleNode):
 
     # ---- parameters at run time ------------------------------------------------------
     def _on_set_parameters(self, parameters):
+        # Which parameters may change is Spec.read_only alone (rclpy refuses the others first);
+        # each goes to the planner (speed limits), the diagnostics window, or Settings.
         limits, settings, diagnostics = {}, {}, {}
         for parameter in parameters:
             spec = SPEC_BY_NAME.get(parameter.name)
-            if spec is None:
+            if spec is None or spec.read_only:
                 continue
             problem = check_value(spec, parameter.value)
             if problem:
                 return SetParametersResult(successful=False,
                                            reason=f'{parameter.name}: {problem}')
-            if parameter.name in ('min_speed', 'max_speed', 'max_speed_change_per_step'):
+            if parameter.name in SPEED_LIMITS:
                 limits[parameter.name] = parameter.value
-            elif parameter.name in RUNTIME_SETTINGS:
-                settings[parameter.name] = parameter.value
             elif parameter.name.startswith('diagnostics.'):
                 diagnostics[parameter.name[len('diagnostics.'):]] = parameter.value
+            else:
+                settings[parameter.name] = parameter.value
         if limits and self.planner is not None:
-            merged = {name: self.get_parameter(name).value
-                      for name in ('min_speed', 'max_speed', 'max_speed_change_per_step')}
+            merged = {name: self.get_parameter(name).value for name in SPEED_LIMITS}
             merged.update(limits)
             try:
                 with self._plan_lock:
