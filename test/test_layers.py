@@ -1,0 +1,45 @@
+"""The layers import only downwards: the model core has no ROS, bag/ knows nothing of node/."""
+
+import ast
+
+from conftest import REPO
+
+PACKAGE = REPO / 'saddle_planner'
+ROS = ('rclpy', 'rcl_interfaces', 'builtin_interfaces', 'geometry_msgs', 'std_msgs', 'nav_msgs',
+       'visualization_msgs', 'diagnostic_msgs', 'lifecycle_msgs', 'std_srvs', 'rosgraph_msgs')
+
+
+def module_imports(path, top_level_only=False):
+    """Return (absolute module names, relative targets) imported by a file."""
+    tree = ast.parse(path.read_text(encoding='utf-8'))
+    nodes = tree.body if top_level_only else ast.walk(tree)
+    absolute, relative = set(), set()
+    for node in nodes:
+        if isinstance(node, ast.Import):
+            absolute.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                relative.add('.' * node.level + (node.module or ''))
+            else:
+                absolute.add(node.module)
+    return absolute, relative
+
+
+def test_the_model_core_imports_no_ros():
+    for path in sorted((PACKAGE / 'model').glob('*.py')):
+        absolute, _ = module_imports(path)
+        assert not [m for m in absolute if m.split('.')[0] in ROS], path
+
+
+def test_bag_imports_nothing_from_node_or_analysis():
+    for path in sorted((PACKAGE / 'bag').glob('*.py')):
+        _, relative = module_imports(path)
+        assert not [m for m in relative if m.startswith(('..node', '..analysis', '..cli'))], path
+
+
+def test_the_session_contract_and_the_pure_node_parts_import_no_rclpy():
+    paths = [PACKAGE / 'session.py'] + [PACKAGE / 'node' / f'{name}.py' for name in (
+        'command_gate', 'health', 'plan_ahead', 'realtime', 'ticker', 'messages')]
+    for path in paths:
+        absolute, _ = module_imports(path)
+        assert not [m for m in absolute if m.split('.')[0] == 'rclpy'], path
