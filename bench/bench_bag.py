@@ -56,26 +56,21 @@ def write_throughput(directory, count):
         writer.finish()
     bare = count / (time.perf_counter() - start)
 
-    start = time.perf_counter()
-    bag = BagWriter(os.path.join(directory, 'session'),
-                    [Topic('/com_setpoint', 'geometry_msgs/msg/PoseStamped')])
-    for stamp, message in poses(count):
-        while bag.pending > 50_000:
-            time.sleep(0.001)
-        bag.write('/com_setpoint', serialize_message(message), stamp)
-    bag.close(timeout=120)
-    ours = count / (time.perf_counter() - start)
-
     from saddle_planner.bag.writer_process import BagWriterProcess
-    start = time.perf_counter()
-    child = BagWriterProcess(os.path.join(directory, 'session_process'),
-                             [Topic('/com_setpoint', 'geometry_msgs/msg/PoseStamped')])
-    for stamp, message in poses(count):
-        while child.pending > 50_000:
-            time.sleep(0.001)
-        child.write('/com_setpoint', serialize_message(message), stamp)
-    child.close(timeout=120)
-    process = count / (time.perf_counter() - start)
+
+    def throughput(kind, name):
+        """Messages per second through a writer of `kind`, creation and close included."""
+        start = time.perf_counter()
+        bag = kind(os.path.join(directory, name),
+                   [Topic('/com_setpoint', 'geometry_msgs/msg/PoseStamped')])
+        for stamp, message in poses(count):
+            while bag.pending > 50_000:
+                time.sleep(0.001)
+            bag.write('/com_setpoint', serialize_message(message), stamp)
+        bag.close(timeout=120)
+        return count / (time.perf_counter() - start)
+    ours = throughput(BagWriter, 'session')
+    process = throughput(BagWriterProcess, 'session_process')
     return bare, ours, process, os.path.join(directory, 'session')
 
 

@@ -17,7 +17,6 @@ class PlanAhead:
     def __init__(self, planner, lock, on_error, name='saddle_planner_plan'):
         self.planner, self.lock, self.on_error = planner, lock, on_error
         self.errors = 0
-        self.planned = 0
         self._entered = queue.SimpleQueue()
         self._thread = threading.Thread(target=self._run, name=name, daemon=True)
         self._thread.start()
@@ -56,7 +55,6 @@ class PlanAhead:
                 try:
                     with self.lock:
                         self.planner.handle(event)
-                    self.planned += 1
                 except Exception as error:         # the tick holds the step's end; say why
                     self.errors += 1
                     self.on_error(error)
