@@ -119,10 +119,7 @@ class PlannerNode(LifecycleNode):
         self.log = None
         self._plan_lock = threading.Lock()   # planning: executor and planning thread, not tick
         self._run = None                     # Activation, while active
-        self.com_pub = self.left_pub = self.right_pub = None
-        self.phase_pub = self.cycle_pub = self.path_pub = self.marker_pub = None
-        self.diagnostics_pub = None
-        self._command_subscriptions = []
+        self._forget_entities()
         self._stop_service = None
         self._setpoints = self._cdr = self._phase_msg = self._cycle_msg = None
         self._warned = {}
@@ -213,24 +210,28 @@ class PlannerNode(LifecycleNode):
         return TransitionCallbackReturn.SUCCESS
 
     def _create_entities(self):
+        """Create every publisher and subscription the session contract names."""
         overrides = QoSOverridingOptions.with_default_policies()
-
-        def publisher(topic, **options):
-            return self.create_lifecycle_publisher(
-                message_class(topic.type_name), topic.name, qos_profile(topic.qos), **options)
-        self.com_pub = publisher(session.COM_SETPOINT, qos_overriding_options=overrides)
-        self.left_pub = publisher(session.LEFT_FOOT_SETPOINT, qos_overriding_options=overrides)
-        self.right_pub = publisher(session.RIGHT_FOOT_SETPOINT, qos_overriding_options=overrides)
-        self.phase_pub = publisher(session.GAIT_PHASE)
-        self.cycle_pub = publisher(session.GAIT_CYCLE)
-        self.path_pub = publisher(session.PLANNED_PATH)
-        self.marker_pub = publisher(session.GAIT_MARKERS)
-        self.diagnostics_pub = publisher(session.DIAGNOSTICS)
-        self._command_subscriptions = [
-            self.create_subscription(message_class(topic.type_name), topic.name, callback,
-                                     qos_profile(topic.qos))
-            for topic, callback in ((session.TARGET_SPEED, self._on_target_speed),
-                                    (session.CMD_VEL, self._on_cmd_vel))]
+        callbacks = {session.TARGET_SPEED: self._on_target_speed,
+                     session.CMD_VEL: self._on_cmd_vel}
+        self._entities = {}
+        for topic in session.TOPICS:
+            kind, qos = message_class(topic.type_name), qos_profile(topic.qos)
+            if topic.direction == 'out':
+                options = ({'qos_overriding_options': overrides}
+                           if topic in session.SETPOINTS else {})
+                self._entities[topic] = self.create_lifecycle_publisher(
+                    kind, topic.name, qos, **options)
+            elif topic.direction == 'in':
+                self._entities[topic] = self.create_subscription(
+                    kind, topic.name, callbacks[topic], qos)
+        entity = self._entities.get
+        self.com_pub, self.left_pub, self.right_pub = (entity(t) for t in session.SETPOINTS)
+        self.phase_pub, self.cycle_pub = entity(session.GAIT_PHASE), entity(session.GAIT_CYCLE)
+        self.path_pub, self.marker_pub = (entity(session.PLANNED_PATH),
+                                          entity(session.GAIT_MARKERS))
+        self.diagnostics_pub = entity(session.DIAGNOSTICS)
+        self._command_subscriptions = [entity(t) for t in session.COMMANDS]
         self._stop_service = self.create_service(Trigger, '~/stop', self._on_stop)
         frame = self.settings.frame_id
         self._setpoints = Setpoints(frame)
@@ -247,16 +248,9 @@ class PlannerNode(LifecycleNode):
 
     def _logged_topics(self):
         """Return (resolved name, type, QoSProfile) of every topic the contract logs."""
-        entities = {session.COM_SETPOINT: self.com_pub, session.LEFT_FOOT_SETPOINT: self.left_pub,
-                    session.RIGHT_FOOT_SETPOINT: self.right_pub,
-                    session.GAIT_PHASE: self.phase_pub, session.GAIT_CYCLE: self.cycle_pub,
-                    session.PLANNED_PATH: self.path_pub, session.GAIT_MARKERS: self.marker_pub,
-                    session.DIAGNOSTICS: self.diagnostics_pub,
-                    session.TARGET_SPEED: self._command_subscriptions[0],
-                    session.CMD_VEL: self._command_subscriptions[1]}
         entries = []
         for topic in session.LOGGED:
-            entity = entities.get(topic)
+            entity = self._entities.get(topic)
             if entity is None:                       # written to the bag only
                 entries.append((self._private_name(topic), topic.type_name,
                                 qos_profile(topic.qos)))
@@ -388,16 +382,20 @@ class PlannerNode(LifecycleNode):
                 self.destroy_timer(timer)
         self._ticker = self._housekeeping_timer = self._start_timer = None
 
-    def _destroy_entities(self):
-        for name in ('com_pub', 'left_pub', 'right_pub', 'phase_pub', 'cycle_pub', 'path_pub',
-                     'marker_pub', 'diagnostics_pub'):
-            publisher = getattr(self, name)
-            if publisher is not None:
-                self.destroy_lifecycle_publisher(publisher)
-                setattr(self, name, None)
-        for subscription in self._command_subscriptions:
-            self.destroy_subscription(subscription)
+    def _forget_entities(self):
+        self._entities = {}              # contract TopicSpec -> publisher or subscription
+        self.com_pub = self.left_pub = self.right_pub = None
+        self.phase_pub = self.cycle_pub = self.path_pub = self.marker_pub = None
+        self.diagnostics_pub = None
         self._command_subscriptions = []
+
+    def _destroy_entities(self):
+        for topic, entity in self._entities.items():
+            if topic.direction == 'out':
+                self.destroy_lifecycle_publisher(entity)
+            else:
+                self.destroy_subscription(entity)
+        self._forget_entities()
         if self._stop_service is not None:
             self.destroy_service(self._stop_service)
             self._stop_service = None
