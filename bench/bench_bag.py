@@ -42,7 +42,8 @@ def write_throughput(directory, count):
     from rclpy.serialization import serialize_message
 
     from saddle_planner.bag.definitions import full_definition
-    from saddle_planner.bag.writer import BagWriter, Topic
+    from saddle_planner.bag.topics import Topic
+    from saddle_planner.bag.writer import BagWriter
 
     start = time.perf_counter()
     with open(os.path.join(directory, 'bare.mcap'), 'wb') as stream:

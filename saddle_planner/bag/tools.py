@@ -5,7 +5,8 @@ import time
 import yaml
 
 from .reader import Bag, BagReadError
-from .writer import BagWriter, Topic
+from .topics import Topic
+from .writer import BagWriter
 from ..session import message_class
 
 

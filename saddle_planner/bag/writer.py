@@ -16,7 +16,7 @@ import time
 from mcap.writer import CompressionType, Writer
 import yaml
 
-from .topics import BagError, Topic  # noqa: F401 (Topic: part of the writer's interface)
+from .topics import BagError
 
 ROS_DISTRO = 'jazzy'
 _DUMPER = getattr(yaml, 'CSafeDumper', yaml.SafeDumper)

@@ -271,9 +271,11 @@ class StepPlanner:
         except ValueError:
             self.options, self.min_speed, self.max_speed, self.limit_notes = previous
             raise
-        if self.target_speed > 0.0:
-            self.command(self.target_speed, now)
-            self._replan(self._time if now is None else now, self.options.handover_margin)
+        if self.target_speed > 0.0:          # re-clamped, and the next step planned for it
+            self.target_speed = min(max(self.target_speed, self.min_speed), self.max_speed)
+            when = self._time if now is None else now
+            self._time = max(self._time, when)
+            self._replan(when, self.options.handover_margin)
         return self.limit_notes
 
     # ---- commands --------------------------------------------------------------------
@@ -399,8 +401,3 @@ class StepPlanner:
 
     def _gait(self, speed):
         return GaitEnd.walking(gait_parameters(self.subject, speed, self.options.gait))
-
-    def preview(self):
-        """Return the planned-ahead step that follows the current one, or None."""
-        following = self.plan.upcoming
-        return following if isinstance(following, PlannedStep) else None
