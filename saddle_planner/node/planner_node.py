@@ -578,6 +578,10 @@ class PlannerNode(LifecycleNode):
         if writer is not None and writer.error:
             log_error = f'{writer.error}; {writer.dropped} messages not logged'
             self._warn_throttled('log', f'LOGGING FAILED: {log_error}', 10.0)
+        elif writer is not None and writer.dropped:          # fell behind beyond its queue
+            log_error = (f'{writer.dropped} messages not logged: the writer process fell '
+                         f'behind ({writer.pending} waiting)')
+            self._warn_throttled('log', f'LOGGING FAILED: {log_error}', 10.0)
         elif writer is not None and writer.pending > BACKLOG_WARNING:
             log_behind = f'{writer.pending} messages wait for the writer process'
         run.judged = judged = run.health.assess(
