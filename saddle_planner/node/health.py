@@ -31,7 +31,6 @@ class Counters:
     plan_errors: int = 0
     rejected: int = 0
     flood_dropped: int = 0
-    timeouts: int = 0
 
 
 @dataclass(frozen=True)

@@ -588,8 +588,7 @@ class PlannerNode(LifecycleNode):
             health.Counters(time=time.monotonic(), ticks=ticker.ticks, late=ticker.late,
                             starved=self._playhead.starved, tick_errors=run.tick_errors,
                             plan_errors=self._plan_ahead.errors if self._plan_ahead else 0,
-                            rejected=counters.rejected, flood_dropped=counters.flood_dropped,
-                            timeouts=counters.timeouts),
+                            rejected=counters.rejected, flood_dropped=counters.flood_dropped),
             ticker.last_tick if ticker.started else None,
             planning_alive=self._plan_ahead is not None and self._plan_ahead.alive,
             log_error=log_error, log_behind=log_behind)

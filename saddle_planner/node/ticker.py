@@ -2,7 +2,7 @@
 A thread that calls a function at absolute deadlines.
 
 rclpy's timers (7.1.5 here) re-arm from the moment they fire, so every period grows by the wake-up
-latency: a 5 ms timer ran at 183 Hz, a 10 ms one at 95 Hz (docs/performance.md). Sleeping to
+latency: on one host a 5 ms timer ran at 183 Hz (docs/performance.md). Sleeping to
 absolute deadlines keeps the configured rate; a tick more than one period late is counted and
 the missed deadlines are skipped rather than burst.
 """
