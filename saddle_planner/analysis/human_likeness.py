@@ -14,10 +14,10 @@ import numpy as np
 
 from ..model.feasibility import gait_feasibility
 from ..model.gait import GaitOptions
-from ..model.legs import ANKLE_DORSIFLEXION, HIP_FLEXION, KNEE_FLEXION, leg_angles
+from ..model.legs import ANKLE_DORSIFLEXION, HIP_FLEXION, JOINT_ANGLES, KNEE_FLEXION, sample_joints
 from ..model.step import (COM_VZ, COM_X, COM_Y, COM_Z, foot_contacts, LEFT_PITCH, LEFT_X,
                           LEFT_Z)
-from ..model.stride import sample_steps, steady_steps
+from ..model.stride import steady_steps
 from ..norms import load_norms
 
 #: Samples per second of the measuring walk.
@@ -48,7 +48,7 @@ def measure_gait(subject, speed, options=GaitOptions()) -> MeasuredGait:
     steps = steady_steps(subject, speed, 6, options)
     end = steps[-1].start.time + steps[-1].duration
     times = np.arange(0.0, end, 1.0 / RATE)
-    values, phase = sample_steps(steps, times)
+    values, phase = sample_joints(steps, times)
     left_down, right_down = foot_contacts(phase)
     strikes = _rising(left_down)
     a, b = strikes[0], strikes[1]
@@ -99,7 +99,7 @@ def measure_gait(subject, speed, options=GaitOptions()) -> MeasuredGait:
         'com_z_curve': (cycle_x, np.interp(cycle_x, cycle_pct, com_z)),
     }
     # The left leg's joints over the same cycle (docs/model.md, section 6).
-    angles = np.degrees(leg_angles(subject, values[cycle])[0])
+    angles = np.degrees(values[cycle, JOINT_ANGLES])
     for key, joint in (('hip_curve', HIP_FLEXION), ('knee_curve', KNEE_FLEXION),
                        ('ankle_curve', ANKLE_DORSIFLEXION)):
         curves[key] = (cycle_x, np.interp(cycle_x, cycle_pct, angles[:, joint]))

@@ -9,10 +9,10 @@ import numpy as np  # noqa: E402
 
 from .human_likeness import measure_gait  # noqa: E402
 from ..model import gait_feasibility, gait_parameters  # noqa: E402
-from ..model.legs import leg_angles  # noqa: E402
+from ..model.legs import JOINT_ANGLES, sample_joints  # noqa: E402
 from ..model.step import (  # noqa: E402
     COM_X, COM_Y, COM_Z, DOUBLE_SUPPORT, LEFT_PITCH, LEFT_SUPPORT, LEFT_X, LEFT_Z, STANDING)
-from ..model.stride import sample_steps, steady_steps  # noqa: E402
+from ..model.stride import steady_steps  # noqa: E402
 
 
 def gait_cycle(subject, speed, options, samples=600):
@@ -21,7 +21,7 @@ def gait_cycle(subject, speed, options, samples=600):
     start = steps[1].start.time + steps[1].heel_strike_time   # the left foot lands in step 2
     period = steps[0].duration * 2.0
     times = start + np.linspace(0.0, period, samples)
-    values, phase = sample_steps(steps, times)
+    values, phase = sample_joints(steps, times)
     return np.linspace(0.0, 100.0, samples), values, phase
 
 
@@ -91,7 +91,7 @@ def plot_model(subject, speeds, options, out_dir):
     for colour, speed in zip(colours, speeds):
         cycle, values, _ = cycles[speed]
         label, style = _label(subject, speed, options)
-        angles = np.degrees(leg_angles(subject, values)[0])
+        angles = np.degrees(values[:, JOINT_ANGLES])
         for joint, axis in enumerate(axes):
             axis.plot(cycle, angles[:, joint], style, color=colour, label=label)
     for axis, title in zip(axes, titles):

@@ -11,8 +11,8 @@ import functools
 import numpy as np
 
 from .gait import gait_parameters, GaitOptions, GRAVITY, InfeasibleGait
-from .legs import CHECK_SAMPLES, leg_angles, limit_violations
-from .stride import sample_steps, steady_steps
+from .legs import CHECK_SAMPLES, JOINT_ANGLES, leg_excess, limit_violations, sample_joints
+from .stride import steady_steps
 from .subject import PAPER_SPEEDS, SPEED_SPAN, SubjectParameters
 
 
@@ -20,9 +20,8 @@ def leg_feasibility(subject, speed, options):
     """Return None if the legs can follow two steady steps at `speed`, else the reason."""
     steps = steady_steps(subject, speed, 2, options)
     end = steps[-1].start.time + steps[-1].duration
-    values, _ = sample_steps(steps, np.linspace(0.0, end, 2 * CHECK_SAMPLES))
-    angles, excess = leg_angles(subject, values)
-    reasons = limit_violations(subject, angles, excess)
+    rows, _ = sample_joints(steps, np.linspace(0.0, end, 2 * CHECK_SAMPLES))
+    reasons = limit_violations(subject, rows[:, JOINT_ANGLES], leg_excess(subject, rows))
     return f'speed {speed:.3f} m/s: {reasons[0]}' if reasons else None
 
 

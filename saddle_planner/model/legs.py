@@ -13,13 +13,22 @@ import math
 
 import numpy as np
 
-from .step import (COM_VX, COM_X, COM_Y, COM_Z, CYCLE, LEFT_PITCH, LEFT_X, LEFT_Y, LEFT_Z,
-                   RIGHT_PITCH, RIGHT_X, RIGHT_Y, RIGHT_Z)
+from . import reference_gait
+from .step import (CHANNELS, COM_VX, COM_X, COM_Y, COM_Z, CYCLE, LEFT_PITCH, LEFT_X, LEFT_Y,
+                   LEFT_Z, RIGHT_PITCH, RIGHT_X, RIGHT_Y, RIGHT_Z, smootherstep)
 
 #: Joint order of every joint array here and of the node's messages (names: a parameter).
 JOINTS = ('hip_flexion', 'hip_abduction', 'knee_flexion', 'ankle_dorsiflexion')
-DEFAULT_JOINT_NAMES = tuple(f'{side}_{joint}' for side in ('left', 'right') for joint in JOINTS)
+#: The pelvis's orientation, published after the legs' joints: tilt (anterior +, about y),
+#: list (left side up +, about x) and rotation (right hip forward +, about z), in the heading
+#: frame (docs/model.md, section 6).
+PELVIS_JOINTS = ('pelvis_tilt', 'pelvis_list', 'pelvis_rotation')
+DEFAULT_JOINT_NAMES = tuple(f'{side}_{joint}' for side in ('left', 'right')
+                            for joint in JOINTS) + PELVIS_JOINTS
 HIP_FLEXION, HIP_ABDUCTION, KNEE_FLEXION, ANKLE_DORSIFLEXION = range(4)
+#: Angles per row: both legs' JOINTS, then PELVIS_JOINTS.
+ANGLE_COUNT = len(DEFAULT_JOINT_NAMES)
+PELVIS_ANGLES = slice(2 * len(JOINTS), ANGLE_COUNT)
 #: Subject limits of each joint: (name of the min key, name of the max key).
 LIMIT_KEYS = tuple((f'{joint}_min', f'{joint}_max') for joint in JOINTS)
 
@@ -69,6 +78,17 @@ def ankle_positions(geometry, x, y, z, pitch):
 #: strike, about u_HS / 2).
 PELVIS_ROTATION_RATE = math.radians(5.5) / 1.3
 PELVIS_ROTATION_PEAK = 0.175
+#: Forward CoM speed (m/s) below which the pelvis eases to its standing pose (smootherstep of
+#: vx / this): a start eases in, a stop out, and every walking speed from 0.1 m/s has it all.
+PELVIS_WALKING_SPEED = 0.1
+#: The pelvis solve's weights (docs/model.md, section 6): a loaded leg counts 1, a swinging
+#: leg SWING_WEIGHT (_solve_weight), the list's pull to its reference LIST_WEIGHT.
+SWING_WEIGHT = 0.02
+LANDING_SPAN = 12.0
+LIST_WEIGHT = 1.0
+#: Least knee flexion (rad) the solve leaves a leg: it never asks for a locked knee.
+KNEE_MIN_SOLVED = math.radians(1.0)
+LEAD_WEIGHT = 0.3
 
 
 def pelvis_rotation(values):
@@ -84,31 +104,181 @@ def pelvis_rotation(values):
     return amplitude * np.cos(2.0 * math.pi * (values[:, CYCLE] - PELVIS_ROTATION_PEAK))
 
 
-def hip_positions(geometry, values, side):
-    """Hip joint centre of the leg on `side` (+1 left, -1 right) under CoM rows `values`."""
-    yaw = pelvis_rotation(values)
-    half = side * geometry.hip_half_width
-    return (values[:, COM_X] - half * np.sin(yaw), values[:, COM_Y] + half * np.cos(yaw),
-            values[:, COM_Z] - geometry.hip_drop)
-
-
-def leg_angles(subject, values, geometry=None):
+def reference_percent(values, heel_strike_phase, toe_off_phase):
     """
-    Joint angles (n, 8) in JOINTS order, left leg then right, and each leg's excess (n, 2).
+    Where in the reference gait cycle each leg is: (left %, right %) of planner rows.
 
-    `values`: planner rows (n, >= 14, see step.CHANNELS). The excess is how much further the
-    ankle is from the hip than thigh + shank (m; <= 0 where the leg reaches); where it is
-    positive the knee is reported straight and the leg pointed at the ankle.
+    A step's three parts (support to heel strike, double support, support to step end) map
+    piecewise linearly onto the reference's events (heel strike 0 %, opposite toe-off, opposite
+    heel strike 50 %, toe-off); a step's ends map to fixed points of single stance, so the
+    reference time runs continuously across steps whatever their timing.
+    """
+    cycle, vx = values[:, CYCLE], values[:, COM_VX]
+    blend = _speed_blend(vx)
+    stance = np.interp(blend, (0.0, 1.0), reference_gait.STANCE_PCT)
+    loading = np.interp(blend, (0.0, 1.0), reference_gait.DOUBLE_SUPPORT_PCT) / 2.0
+    middle = (loading + 50.0) / 2.0            # single stance's middle: where a step starts
+    left_support = cycle < 0.5
+    u = np.where(left_support, 2.0 * cycle, 2.0 * cycle - 1.0)
+    u_hs = np.broadcast_to(heel_strike_phase, u.shape)
+    u_to = np.broadcast_to(toe_off_phase, u.shape)
+    first = np.clip(u / u_hs, 0.0, 1.0)
+    second = np.clip((u - u_hs) / (u_to - u_hs), 0.0, 1.0)
+    third = np.clip((u - u_to) / (1.0 - u_to), 0.0, 1.0)
+    part = np.where(u < u_hs, 0, np.where(u < u_to, 1, 2))
+    support = np.choose(part, (middle + (50.0 - middle) * first,
+                               50.0 + (stance - 50.0) * second,
+                               stance + (middle + 50.0 - stance) * third))
+    other = np.choose(part, (middle + 50.0 + (50.0 - middle) * first,
+                             loading * second,
+                             loading + (middle - loading) * third))
+    other = np.where(other >= 100.0, other - 100.0, other)
+    return np.where(left_support, support, other), np.where(left_support, other, support)
+
+
+def _speed_blend(vx):
+    """0 at and below the comfortable reference group's speed, 1 at and above the fast one's."""
+    low, high = reference_gait.SPEEDS
+    return np.clip((vx - low) / (high - low), 0.0, 1.0)
+
+
+def _reference_curve(curves, blend, percent):
+    """The reference curve (deg -> rad) at `percent`, blended between the groups by speed."""
+    grid = np.linspace(0.0, 100.0, len(curves[0]))
+    slow, fast = (np.interp(percent, grid, c) for c in curves)
+    return np.radians(slow + (fast - slow) * blend)
+
+
+def _solve_weight(percent, stance):
+    """
+    The pelvis solve's weight of a leg at reference `percent` (see SWING_WEIGHT).
+
+    1 from heel strike to the opposite heel strike (50 %), easing to SWING_WEIGHT at toe-off as
+    the leg unloads, rising back to 1 over the last LANDING_SPAN % before heel strike.
+    """
+    unloading = 1.0 - smootherstep((percent - 50.0) / (stance - 50.0))
+    landing = smootherstep((percent - (100.0 - LANDING_SPAN)) / LANDING_SPAN)
+    return SWING_WEIGHT + (1.0 - SWING_WEIGHT) * np.maximum(unloading, landing)
+
+
+def _hip_offsets(geometry, yaw, tilt, roll, side):
+    """Hip joint centre from the pelvis centre: R_z(yaw) R_y(tilt) R_x(roll) (0, side w/2, 0)."""
+    half = side * geometry.hip_half_width
+    across, up = half * np.cos(roll), half * np.sin(roll)
+    forward, up = up * np.sin(tilt), up * np.cos(tilt)
+    return (forward * np.cos(yaw) - across * np.sin(yaw),
+            forward * np.sin(yaw) + across * np.cos(yaw), up)
+
+
+def _leg_length(geometry, knee):
+    """Hip to ankle (m) with the knee flexed by `knee` (rad)."""
+    t, s = geometry.thigh, geometry.shank
+    return np.sqrt(t * t + s * s + 2.0 * t * s * np.cos(knee))
+
+
+def pelvis_pose(subject, values, events, geometry=None):
+    """
+    The pelvis of planner rows: centre (n, 3) and (tilt, list, rotation) (n, 3), rad.
+
+    Solved per sample (docs/model.md, section 6): the hip heights and the pelvis's lead over
+    the CoM that bring each leg's knee nearest the reference gait's (weighted by
+    _solve_weight), the list nearest its reference (LIST_WEIGHT) and the lead nearest 0
+    (LEAD_WEIGHT), linearised and solved twice; a hip beyond its leg's reach stays at the
+    reach. Tilt follows its reference, rotation the law above. Below PELVIS_WALKING_SPEED it
+    eases to standing: level, over the CoM, hip_drop below it. `events`: the steps'
+    (heel-strike phase, toe-off phase), scalars or one per row.
     """
     geometry = geometry or LegGeometry.of(subject)
     values = np.atleast_2d(values)
-    angles = np.empty((values.shape[0], 8))
+    vx = values[:, COM_VX]
+    walking = smootherstep(vx / PELVIS_WALKING_SPEED)
+    blend = _speed_blend(vx)
+    stance = np.interp(blend, (0.0, 1.0), reference_gait.STANCE_PCT)
+    percents = reference_percent(values, *events)
+    yaw = pelvis_rotation(values)
+    tilt = walking * _reference_curve(reference_gait.TILT, blend, percents[0])
+    list_reference = walking * _reference_curve(reference_gait.LIST, blend, percents[0])
+    ankles, offsets, lengths, weights = [], [], [], []
+    for side, percent in ((1, percents[0]), (-1, percents[1])):
+        ankles.append(ankle_positions(geometry, *(values[:, c] for c in _side_columns(side))))
+        offsets.append(_hip_offsets(geometry, yaw, tilt, list_reference, side))
+        lengths.append(_leg_length(geometry, _reference_curve(reference_gait.KNEE, blend,
+                                                              percent)))
+        weights.append(_solve_weight(percent, stance))
+    shortest = _leg_length(geometry, KNEE_MIN_SOLVED)
+    d = 2.0 * geometry.hip_half_width * np.sin(list_reference) * np.cos(tilt)
+    lead = np.zeros(len(values))
+
+    def heights(lead, length):
+        """Hip height that gives each leg `length`, and its rate per unit of lead."""
+        out = []
+        for (ax, ay, az), (dx, dy, _) in zip(ankles, offsets):
+            ahead = ax - values[:, COM_X] - lead - dx
+            across = ahead ** 2 + (ay - values[:, COM_Y] - dy) ** 2
+            vertical = np.sqrt(np.maximum(length[len(out)] ** 2 - across, 1e-6))
+            out.append((az + vertical, ahead / vertical))
+        return out
+    for _ in range(2):
+        (n_l, g_l), (n_r, g_r) = heights(lead, lengths)
+        # Normal equations of c_L (z_L - n_L - g_L e)^2 + c_R (z_R - n_R - g_R e)^2
+        # + LIST_WEIGHT (z_L - z_R - d)^2 + LEAD_WEIGHT (lead + e)^2 in (z_L, z_R, e).
+        c_l, c_r, lam = weights[0], weights[1], LIST_WEIGHT
+        matrix = np.empty((len(values), 3, 3))
+        matrix[:, 0, 0], matrix[:, 1, 1] = c_l + lam, c_r + lam
+        matrix[:, 0, 1] = matrix[:, 1, 0] = -lam
+        matrix[:, 0, 2] = matrix[:, 2, 0] = -c_l * g_l
+        matrix[:, 1, 2] = matrix[:, 2, 1] = -c_r * g_r
+        matrix[:, 2, 2] = c_l * g_l ** 2 + c_r * g_r ** 2 + LEAD_WEIGHT
+        rhs = np.stack([c_l * n_l + lam * d, c_r * n_r - lam * d,
+                        -c_l * g_l * n_l - c_r * g_r * n_r - LEAD_WEIGHT * lead], axis=1)
+        z_l, z_r, step = np.linalg.solve(matrix, rhs[:, :, None])[:, :, 0].T
+        lead = lead + step
+    # A hip above its leg's reach stays at the reach; the other hip is then solved again.
+    (high_l, _), (high_r, _) = heights(lead, (shortest, shortest))
+    over_l, over_r = z_l > high_l, z_r > high_r
+    z_l, z_r = np.minimum(z_l, high_l), np.minimum(z_r, high_r)
+    z_r = np.where(over_l & ~over_r, np.minimum(
+        (c_r * n_r + lam * (z_l - d)) / (c_r + lam), high_r), z_r)
+    z_l = np.where(over_r & ~over_l, np.minimum(
+        (c_l * n_l + lam * (z_r + d)) / (c_l + lam), high_l), z_l)
+    rigid = values[:, COM_Z] - geometry.hip_drop
+    z_l = rigid + walking * (z_l - rigid)
+    z_r = rigid + walking * (z_r - rigid)
+    roll = np.arcsin(np.clip((z_l - z_r) / (2.0 * geometry.hip_half_width * np.cos(tilt)),
+                             -1.0, 1.0))
+    centre = np.stack([values[:, COM_X] + walking * lead, values[:, COM_Y],
+                       (z_l + z_r) / 2.0], axis=1)
+    return centre, np.stack([tilt, roll, yaw], axis=1)
+
+
+def hip_positions(geometry, centre, pelvis_angles, side):
+    """Hip joint centre of the leg on `side` (+1 left, -1 right) of a pelvis pose."""
+    tilt, roll, yaw = pelvis_angles.T
+    dx, dy, dz = _hip_offsets(geometry, yaw, tilt, roll, side)
+    return centre[:, 0] + dx, centre[:, 1] + dy, centre[:, 2] + dz
+
+
+def leg_angles(subject, values, events, geometry=None):
+    """
+    Joint angles (n, 11), each leg's excess (n, 2) and the pelvis centre (n, 3).
+
+    `values`: planner rows (n, >= 16, see step.CHANNELS); `events` as pelvis_pose. Angles:
+    JOINTS for the left leg, then the right, then PELVIS_JOINTS. Hip flexion and abduction are
+    the thigh's relative to the pelvis, as gait labs give them (docs/model.md, section 6). The
+    excess is how much further the ankle is from the hip than thigh + shank (m; <= 0 where the
+    leg reaches); where it is positive the knee is reported straight and the leg pointed at the
+    ankle.
+    """
+    geometry = geometry or LegGeometry.of(subject)
+    values = np.atleast_2d(values)
+    centre, pelvis = pelvis_pose(subject, values, events, geometry)
+    angles = np.empty((values.shape[0], ANGLE_COUNT))
     excess = np.empty((values.shape[0], 2))
     thigh, shank = geometry.thigh, geometry.shank
     for leg, side in enumerate((1, -1)):
         x, y, z, pitch = (values[:, c] for c in _side_columns(side))
         ax, ay, az = ankle_positions(geometry, x, y, z, pitch)
-        hx, hy, hz = hip_positions(geometry, values, side)
+        hx, hy, hz = hip_positions(geometry, centre, pelvis, side)
         rx, ry, rz = ax - hx, ay - hy, az - hz
         # Abduction: the leg's plane turned about x away from the midline (+ for both legs).
         abduction = np.arctan2(side * ry, -rz)
@@ -122,29 +292,33 @@ def leg_angles(subject, values, geometry=None):
         hip = np.arctan2(rx, down) + np.arccos(np.clip(cos_lead, -1.0, 1.0))
         shank_angle = hip - knee                # the ankle's lead over the knee, in the plane
         base = 4 * leg
-        angles[:, base + HIP_FLEXION] = hip
-        angles[:, base + HIP_ABDUCTION] = abduction
+        angles[:, base + HIP_FLEXION] = hip + pelvis[:, 0]
+        angles[:, base + HIP_ABDUCTION] = abduction - side * pelvis[:, 1]
         angles[:, base + KNEE_FLEXION] = knee
         angles[:, base + ANKLE_DORSIFLEXION] = -pitch - shank_angle
-    return angles, excess
+    angles[:, PELVIS_ANGLES] = pelvis
+    return angles, excess, centre
 
 
-def leg_points(subject, values, angles, geometry=None):
+def leg_points(subject, centre, angles, geometry=None):
     """
-    Forward kinematics: hip, knee, ankle and foot CoR of each leg from the joint angles.
+    Forward kinematics: hip, knee, ankle and foot CoR of each leg from the pelvis and joints.
 
-    Returns {'left_hip': (n, 3), 'left_knee', 'left_ankle', 'left_foot', 'right_...'}; the
-    foot's pitch is the shank's in-plane angle less the dorsiflexion (the foot kept level in
-    roll, docs/model.md section 6).
+    `centre`: pelvis centres (n, 3); `angles`: (n, 11) as leg_angles. Returns {'left_hip':
+    (n, 3), 'left_knee', 'left_ankle', 'left_foot', 'left_pitch', 'right_...'}; the foot's
+    pitch is the shank's in-plane angle less the dorsiflexion (the foot kept level in roll,
+    docs/model.md section 6).
     """
     geometry = geometry or LegGeometry.of(subject)
-    values, angles = np.atleast_2d(values), np.atleast_2d(angles)
+    centre, angles = np.atleast_2d(centre), np.atleast_2d(angles)
+    pelvis = angles[:, PELVIS_ANGLES]
     points = {}
     for leg, (side, name) in enumerate(((1, 'left'), (-1, 'right'))):
         base = 4 * leg
         hip, abduction, knee, ankle = (angles[:, base + j] for j in range(4))
-        hx, hy, hz = hip_positions(geometry, values, side)
-        origin = np.stack([hx, hy, hz], axis=1)
+        hip = hip - pelvis[:, 0]                    # the thigh's lead against the vertical
+        abduction = abduction + side * pelvis[:, 1]  # the leg plane's turn in the world
+        origin = np.stack(hip_positions(geometry, centre, pelvis, side), axis=1)
 
         def in_plane(angle, length):
             # (sin a, 0, -cos a) turned by the abduction about x, away from the midline.
@@ -192,17 +366,27 @@ def limit_violations(subject, angles, excess, tolerance=1e-9):
 CHECK_SAMPLES = 120
 
 
+#: Reference timing for rows that stand (any: the pelvis stands level whatever it says).
+STANDING_EVENTS = (0.5, 0.75)
+
+
+def step_events(step):
+    """The reference timing (legs.reference_percent) of a planned step."""
+    return step.heel_strike_phase, step.toe_off_phase
+
+
 def step_limits(step):
     """Say what the legs cannot do over one planned step: a list of reasons (empty: they can)."""
     values, _ = step.evaluate(np.linspace(0.0, step.duration, CHECK_SAMPLES))
-    angles, excess = leg_angles(step.subject, values)
+    angles, excess, _ = leg_angles(step.subject, values, step_events(step))
     return limit_violations(step.subject, angles, excess)
 
 
-#: Planner rows with joints: step.CHANNELS, then the 8 angles, then their 8 rates.
-JOINT_ANGLES = slice(16, 24)
-JOINT_VELOCITIES = slice(24, 32)
-ROW_WITH_JOINTS = 32
+#: Planner rows with joints: step.CHANNELS, the pelvis centre, the 11 angles, their 11 rates.
+PELVIS_CENTRE = slice(len(CHANNELS), len(CHANNELS) + 3)
+JOINT_ANGLES = slice(PELVIS_CENTRE.stop, PELVIS_CENTRE.stop + ANGLE_COUNT)
+JOINT_VELOCITIES = slice(JOINT_ANGLES.stop, JOINT_ANGLES.stop + ANGLE_COUNT)
+ROW_WITH_JOINTS = JOINT_VELOCITIES.stop
 #: Time step of the central differences that give joint velocities (s).
 VELOCITY_STEP = 1e-5
 
@@ -216,6 +400,7 @@ def evaluate_with_joints(step, times):
     samples and both neighbours go through one evaluation and one inverse kinematics (sorted
     together, then put back): a third of the calls, which is most of the cost of a long step.
     """
+    times = np.asarray(times, dtype=float)
     count = len(times)
     later = np.minimum(times + VELOCITY_STEP, step.duration)
     earlier = np.maximum(times - VELOCITY_STEP, 0.0)
@@ -224,6 +409,34 @@ def evaluate_with_joints(step, times):
     rows, codes = step.evaluate(together[order])
     values, phase = np.empty_like(rows), np.empty_like(codes)
     values[order], phase[order] = rows, codes
-    angles, _ = leg_angles(step.subject, values)
+    angles, _, centre = leg_angles(step.subject, values, step_events(step))
     rates = (angles[count:2 * count] - angles[2 * count:]) / (later - earlier)[:, None]
-    return np.hstack([values[:count], angles[:count], rates]), phase[:count]
+    return np.hstack([values[:count], centre[:count], angles[:count], rates]), phase[:count]
+
+
+def leg_excess(subject, rows, geometry=None):
+    """How much further each ankle is from its hip than thigh + shank (n, 2), of joint rows."""
+    geometry = geometry or LegGeometry.of(subject)
+    centre, pelvis = rows[:, PELVIS_CENTRE], rows[:, JOINT_ANGLES][:, PELVIS_ANGLES]
+    excess = np.empty((rows.shape[0], 2))
+    for leg, side in enumerate((1, -1)):
+        ankle = ankle_positions(geometry, *(rows[:, c] for c in _side_columns(side)))
+        hip = hip_positions(geometry, centre, pelvis, side)
+        excess[:, leg] = np.sqrt(sum((a - h) ** 2 for a, h in zip(ankle, hip))) - geometry.reach
+    return excess
+
+
+def sample_joints(steps, times):
+    """Rows with joints and phase codes of consecutive steps at sorted world times in them."""
+    times = np.asarray(times, dtype=float)
+    rows = np.empty((times.size, ROW_WITH_JOINTS))
+    phase = np.empty(times.size, dtype=np.int8)
+    edges = [step.start.time for step in steps] + [steps[-1].start.time + steps[-1].duration]
+    for i, step in enumerate(steps):
+        low = np.searchsorted(times, edges[i])
+        high = np.searchsorted(times, edges[i + 1], side='right' if i == len(steps) - 1
+                               else 'left')
+        if high > low:
+            rows[low:high], phase[low:high] = evaluate_with_joints(step, times[low:high]
+                                                                   - edges[i])
+    return rows, phase

@@ -20,8 +20,8 @@ import numpy as np
 
 from .feasibility import feasible_speed_range
 from .gait import gait_parameters, GaitOptions
-from .legs import (evaluate_with_joints, JOINT_ANGLES, leg_angles, ROW_WITH_JOINTS,
-                   step_limits)
+from .legs import (evaluate_with_joints, JOINT_ANGLES, leg_angles, PELVIS_CENTRE,
+                   ROW_WITH_JOINTS, STANDING_EVENTS, step_limits)
 from .step import (CHANNELS, COM_X, CYCLE, GaitEnd, LEFT, LEFT_X, LEFT_Y, RIGHT_X, RIGHT_Y,
                    SPEED, STANDING, Step, StepStart)
 from .subject import SubjectParameters
@@ -177,7 +177,8 @@ class Standing:
         row[LEFT_X], row[LEFT_Y], row[RIGHT_X], row[RIGHT_Y] = feet_x, left_y, feet_x, right_y
         row[SPEED], row[CYCLE] = 0.0, 0.0
         if joints:
-            row[JOINT_ANGLES] = leg_angles(subject, row[None, :])[0][0]
+            angles, _, centre = leg_angles(subject, row[None, :len(CHANNELS)], STANDING_EVENTS)
+            row[JOINT_ANGLES], row[PELVIS_CENTRE] = angles[0], centre[0]
         self.row = row
         self.feet_x, self.left_y, self.right_y = feet_x, left_y, right_y
 

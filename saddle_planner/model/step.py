@@ -31,7 +31,7 @@ CHANNELS = ('com_x', 'com_y', 'com_z', 'com_vx', 'com_vy', 'com_vz',
 # path"): shape constants measured from the foot marker curves of the bundled gait-lab trials
 # (saddle_planner/norms, source schreiber2019; scripts/gait_lab_norms.py prints them).
 #: Share of the support window (step start to toe-off) before the heel leaves the ground.
-HEEL_OFF = 0.3
+HEEL_OFF = 0.5
 #: Pitch rate at toe-off, in toe-off pitches per support window.
 PUSH_OFF_RATE = 2.0
 #: Pitch when the feet pass (mid-swing), as a share of the toe-off pitch.
@@ -179,6 +179,8 @@ class Step:
             u_to = (before.toe_off_phase + after.toe_off_phase) / 2.0
         else:
             u_hs, u_to = walking.heel_strike_phase, walking.toe_off_phase
+        #: Step phases of heel strike and toe-off (the legs' reference timing, legs.py).
+        self.heel_strike_phase, self.toe_off_phase = u_hs, u_to
         self.heel_strike_time = self._time_at_phase(u_hs)
         self.toe_off_time = self._time_at_phase(u_to)
         w_hs = _smootherstep_scalar(self.heel_strike_time / self.duration)
