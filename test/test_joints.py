@@ -13,11 +13,15 @@ from saddle_planner.model import (feasible_speed_range, gait_feasibility, GaitOp
                                   PlannerOptions, StepPlanner, SubjectError, SubjectParameters)
 from saddle_planner.model.legs import (ANKLE_DORSIFLEXION, DEFAULT_JOINT_NAMES, HIP_FLEXION,
                                        hip_positions, JOINT_ANGLES, JOINT_VELOCITIES,
-                                       KNEE_FLEXION, leg_angles, leg_points, LegGeometry)
+                                       KNEE_FLEXION, leg_angles, leg_excess, leg_points,
+                                       LegGeometry, PELVIS_ANGLES, PELVIS_CENTRE,
+                                       PELVIS_SLACK_RATIO, ROW_WITH_JOINTS, sample_joints,
+                                       STANDING_EVENTS)
 from saddle_planner.model.profiles import run_profile
 from saddle_planner.model.step import (COM_X, COM_Y, COM_Z, LEFT_PITCH, LEFT_X, RIGHT_PITCH,
                                        RIGHT_X)
-from saddle_planner.model.stride import sample_steps, steady_steps
+from saddle_planner.model.step import CHANNELS
+from saddle_planner.model.stride import steady_steps
 from saddle_planner.parameter_file import load_subject_file
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
@@ -32,8 +36,8 @@ def planned(subject, rate=500.0):
 
 def test_forward_kinematics_of_the_angles_gives_back_the_plan(subject):
     _, values, _ = planned(subject)
-    angles = values[:, JOINT_ANGLES]
-    points = leg_points(subject, values, angles)
+    angles, centre = values[:, JOINT_ANGLES], values[:, PELVIS_CENTRE]
+    points = leg_points(subject, centre, angles)
     geometry = LegGeometry.of(subject)
     for side, x, pitch in (('left', LEFT_X, LEFT_PITCH), ('right', RIGHT_X, RIGHT_PITCH)):
         foot = values[:, x:x + 3]
@@ -41,11 +45,15 @@ def test_forward_kinematics_of_the_angles_gives_back_the_plan(subject):
         assert np.abs(points[f'{side}_foot'] - foot).max() < 1e-3
         assert np.abs(points[f'{side}_pitch'] - values[:, pitch]).max() < 1e-3
         sign = 1.0 if side == 'left' else -1.0
-        hip = np.stack(hip_positions(geometry, values, sign), axis=1)
+        hip = np.stack(hip_positions(geometry, centre, angles[:, PELVIS_ANGLES], sign), axis=1)
         assert np.abs(points[f'{side}_hip'] - hip).max() < 1e-12
-        # The pelvis turns about the vertical through the CoM, hip_drop below it.
-        centre = values[:, [COM_X, COM_Y, COM_Z]] - [0.0, 0.0, geometry.hip_drop]
+        # One body: the hips w/2 either side of the pelvis centre, which is over the CoM
+        # sideways, a few cm from it fore-aft, and hip_drop +- the slack below it.
         assert np.linalg.norm(hip - centre, axis=1) == pytest.approx(geometry.hip_half_width)
+        assert np.abs(centre[:, 1] - values[:, COM_Y]).max() < 1e-12
+        assert np.abs(centre[:, 0] - values[:, COM_X]).max() < 0.05
+        drop = values[:, COM_Z] - centre[:, 2]
+        assert np.abs(drop - geometry.hip_drop).max() <= PELVIS_SLACK_RATIO * subject.body_height
         thigh = np.linalg.norm(points[f'{side}_knee'] - points[f'{side}_hip'], axis=1)
         shank = np.linalg.norm(points[f'{side}_ankle'] - points[f'{side}_knee'], axis=1)
         assert thigh == pytest.approx(geometry.thigh) and shank == pytest.approx(geometry.shank)
@@ -53,10 +61,9 @@ def test_forward_kinematics_of_the_angles_gives_back_the_plan(subject):
 
 def test_inverse_and_forward_kinematics_agree_exactly_on_the_steps(subject):
     steps = steady_steps(subject, 1.5, 3)
-    values, _ = sample_steps(steps, np.linspace(0.0, 3 * steps[0].duration, 900))
-    angles, excess = leg_angles(subject, values)
-    assert excess.max() < 0.0
-    points = leg_points(subject, values, angles)
+    values, _ = sample_joints(steps, np.linspace(0.0, 3 * steps[0].duration, 900))
+    assert leg_excess(subject, values).max() < 0.0
+    points = leg_points(subject, values[:, PELVIS_CENTRE], values[:, JOINT_ANGLES])
     for side, x, pitch in (('left', LEFT_X, LEFT_PITCH), ('right', RIGHT_X, RIGHT_PITCH)):
         assert np.abs(points[f'{side}_foot'] - values[:, x:x + 3]).max() < 1e-9
         assert np.abs(points[f'{side}_pitch'] - values[:, pitch]).max() < 1e-9
@@ -65,29 +72,32 @@ def test_inverse_and_forward_kinematics_agree_exactly_on_the_steps(subject):
 def test_every_planned_sample_is_reachable_start_and_stop_included(subject):
     for who in (subject, load_subject_file(REPO / 'config/subjects/tall_subject.yaml')):
         _, values, _ = planned(who)
-        assert leg_angles(who, values)[1].max() < 0.0
+        assert leg_excess(who, values).max() < 0.0
 
 
 def test_signs_follow_the_documented_conventions(subject):
     # Standing: straight-ish legs, feet flat. A forward foot flexes the hip; a heel-up foot
     # plantarflexes the ankle (negative dorsiflexion); a bent knee is positive.
-    stand = StepPlanner(subject).sample(0.0)[0][None, :]
-    angles, excess = leg_angles(subject, stand)
+    stand = StepPlanner(subject).sample(0.0)[0][None, :len(CHANNELS)]
+
+    def joints(rows):
+        return leg_angles(subject, rows, STANDING_EVENTS)
+    angles, excess, _ = joints(stand)
     assert (excess < 0).all()
     forward = stand.copy()
     forward[0, LEFT_X] += 0.2
-    assert leg_angles(subject, forward)[0][0, HIP_FLEXION] > angles[0, HIP_FLEXION] + 0.1
+    assert joints(forward)[0][0, HIP_FLEXION] > angles[0, HIP_FLEXION] + 0.1
     heel_up = stand.copy()
     heel_up[0, LEFT_PITCH] = 0.3
-    assert leg_angles(subject, heel_up)[0][0, ANKLE_DORSIFLEXION] < angles[0, ANKLE_DORSIFLEXION]
+    assert joints(heel_up)[0][0, ANKLE_DORSIFLEXION] < angles[0, ANKLE_DORSIFLEXION]
     lower = stand.copy()
     lower[0, COM_Z] -= 0.05
-    assert leg_angles(subject, lower)[0][0, KNEE_FLEXION] > angles[0, KNEE_FLEXION] + 0.2
+    assert joints(lower)[0][0, KNEE_FLEXION] > angles[0, KNEE_FLEXION] + 0.2
     # Abduction is positive away from the midline on both sides.
     apart = stand.copy()
     apart[0, LEFT_X + 1] += 0.1
     apart[0, RIGHT_X + 1] -= 0.1
-    wide = leg_angles(subject, apart)[0][0]
+    wide = joints(apart)[0][0]
     assert wide[1] > angles[0, 1] and wide[5] > angles[0, 5]
 
 
@@ -107,8 +117,7 @@ def test_exact_steps_have_continuous_joint_velocities(subject):
     largest = {}
     for rate in (4000.0, 16000.0):
         times = np.arange(0.0, steps[-1].start.time + steps[-1].duration, 1.0 / rate)
-        values, _ = sample_steps(steps, times)
-        angles = leg_angles(subject, values)[0]
+        angles = sample_joints(steps, times)[0][:, JOINT_ANGLES]
         largest[rate] = np.abs(np.diff(angles, 2, axis=0)).max(axis=0) * rate
     assert (largest[16000.0] / largest[4000.0]).max() < 0.4
 
@@ -127,9 +136,10 @@ def test_human_features_at_comfortable_speed(subject):
 
 
 def test_short_legs_and_tight_joints_make_speeds_infeasible_with_reasons(subject):
-    short = SubjectParameters(**dict(subject.as_dict(), hip_drop_ratio=0.055))
+    # Legs too short for the gait: the pelvis would have to drop out of the body.
+    short = SubjectParameters(**dict(subject.as_dict(), thigh_length_ratio=0.2))
     reason = gait_feasibility(short, 1.4)
-    assert reason and 'leg would have to be' in reason and 'longer than thigh + shank' in reason
+    assert reason and 'the pelvis would have to sit' in reason and 'below' in reason
     stiff = SubjectParameters(**dict(subject.as_dict(), knee_flexion_max=math.radians(45.0)))
     reason = gait_feasibility(stiff, 1.0)
     assert reason and 'knee flexion' in reason and 'subject.knee_flexion_max' in reason
@@ -161,14 +171,15 @@ def test_bad_leg_values_are_refused_at_load(subject, change, message):
 def test_leg_lengths_come_from_the_subject_file(subject):
     longer = SubjectParameters(**dict(subject.as_dict(), thigh_length_ratio=0.26))
     assert LegGeometry.of(longer).thigh == pytest.approx(0.26 * 1.71)
-    stand = StepPlanner(subject).sample(0.0)[0][None, :]
-    assert leg_angles(longer, stand)[0][0, KNEE_FLEXION] > leg_angles(subject, stand)[0][0, 2]
+    stand = StepPlanner(subject).sample(0.0)[0][None, :len(CHANNELS)]
+    assert (leg_angles(longer, stand, STANDING_EVENTS)[0][0, KNEE_FLEXION]
+            > leg_angles(subject, stand, STANDING_EVENTS)[0][0, KNEE_FLEXION])
 
 
 def test_planner_without_joints_has_the_pose_row_only(subject):
     plain = StepPlanner(subject, PlannerOptions(joints=False))
     assert plain.row_width == 16 and len(plain.sample(0.0)[0]) == 16
-    assert StepPlanner(subject).row_width == 32
+    assert StepPlanner(subject).row_width == ROW_WITH_JOINTS == 41
 
 
 # ---- the node ----------------------------------------------------------------------------

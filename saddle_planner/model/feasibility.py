@@ -11,7 +11,8 @@ import functools
 import numpy as np
 
 from .gait import gait_parameters, GaitOptions, GRAVITY, InfeasibleGait
-from .legs import CHECK_SAMPLES, JOINT_ANGLES, leg_excess, limit_violations, sample_joints
+from .legs import (CHECK_SAMPLES, JOINT_ANGLES, leg_excess, limit_violations, PELVIS_CENTRE,
+                   pelvis_violations, sample_joints)
 from .stride import steady_steps
 from .subject import PAPER_SPEEDS, SPEED_SPAN, SubjectParameters
 
@@ -21,7 +22,8 @@ def leg_feasibility(subject, speed, options):
     steps = steady_steps(subject, speed, 2, options)
     end = steps[-1].start.time + steps[-1].duration
     rows, _ = sample_joints(steps, np.linspace(0.0, end, 2 * CHECK_SAMPLES))
-    reasons = limit_violations(subject, rows[:, JOINT_ANGLES], leg_excess(subject, rows))
+    reasons = (limit_violations(subject, rows[:, JOINT_ANGLES], leg_excess(subject, rows))
+               + pelvis_violations(subject, rows, rows[:, PELVIS_CENTRE]))
     return f'speed {speed:.3f} m/s: {reasons[0]}' if reasons else None
 
 

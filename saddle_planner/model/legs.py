@@ -88,6 +88,8 @@ LANDING_SPAN = 12.0
 LIST_WEIGHT = 1.0
 #: Least knee flexion (rad) the solve leaves a leg: it never asks for a locked knee.
 KNEE_MIN_SOLVED = math.radians(1.0)
+#: How far (over body height) the solved hips may move against the CoM from standing.
+PELVIS_SLACK_RATIO = 0.035
 LEAD_WEIGHT = 0.3
 
 
@@ -233,14 +235,9 @@ def pelvis_pose(subject, values, events, geometry=None):
                         -c_l * g_l * n_l - c_r * g_r * n_r - LEAD_WEIGHT * lead], axis=1)
         z_l, z_r, step = np.linalg.solve(matrix, rhs[:, :, None])[:, :, 0].T
         lead = lead + step
-    # A hip above its leg's reach stays at the reach; the other hip is then solved again.
+    # A hip above its leg's reach stays at the reach (a minimum: continuous).
     (high_l, _), (high_r, _) = heights(lead, (shortest, shortest))
-    over_l, over_r = z_l > high_l, z_r > high_r
     z_l, z_r = np.minimum(z_l, high_l), np.minimum(z_r, high_r)
-    z_r = np.where(over_l & ~over_r, np.minimum(
-        (c_r * n_r + lam * (z_l - d)) / (c_r + lam), high_r), z_r)
-    z_l = np.where(over_r & ~over_l, np.minimum(
-        (c_l * n_l + lam * (z_r + d)) / (c_l + lam), high_l), z_l)
     rigid = values[:, COM_Z] - geometry.hip_drop
     z_l = rigid + walking * (z_l - rigid)
     z_r = rigid + walking * (z_r - rigid)
@@ -378,8 +375,28 @@ def step_events(step):
 def step_limits(step):
     """Say what the legs cannot do over one planned step: a list of reasons (empty: they can)."""
     values, _ = step.evaluate(np.linspace(0.0, step.duration, CHECK_SAMPLES))
-    angles, excess, _ = leg_angles(step.subject, values, step_events(step))
-    return limit_violations(step.subject, angles, excess)
+    angles, excess, centre = leg_angles(step.subject, values, step_events(step))
+    return (limit_violations(step.subject, angles, excess)
+            + pelvis_violations(step.subject, values, centre))
+
+
+def pelvis_violations(subject, values, centre):
+    """
+    Say where the solved pelvis leaves the body: a list of reasons (empty when it stays).
+
+    The hips may move against the CoM (the legs' own motion moves the body's CoM against the
+    pelvis) by at most PELVIS_SLACK_RATIO h from their standing hip_drop below it.
+    """
+    geometry = LegGeometry.of(subject)
+    deviation = centre[:, 2] - values[:, COM_Z] + geometry.hip_drop
+    allowed = PELVIS_SLACK_RATIO * subject.body_height
+    worst = float(deviation[np.argmax(np.abs(deviation))])
+    if abs(worst) <= allowed:
+        return []
+    return [f'the pelvis would have to sit {1000.0 * abs(worst):.0f} mm '
+            f'{"above" if worst > 0 else "below"} its standing height under the CoM '
+            f'(subject.hip_drop_ratio; allowed {1000.0 * allowed:.0f} mm: legs too short or '
+            f'too long for this gait)']
 
 
 #: Planner rows with joints: step.CHANNELS, the pelvis centre, the 11 angles, their 11 rates.
