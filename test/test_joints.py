@@ -119,7 +119,8 @@ def test_exact_steps_have_continuous_joint_velocities(subject):
         times = np.arange(0.0, steps[-1].start.time + steps[-1].duration, 1.0 / rate)
         angles = sample_joints(steps, times)[0][:, JOINT_ANGLES]
         largest[rate] = np.abs(np.diff(angles, 2, axis=0)).max(axis=0) * rate
-    assert (largest[16000.0] / largest[4000.0]).max() < 0.4
+    moving = largest[4000.0] > 0.0                 # the pelvis tilt reference is still flat
+    assert (largest[16000.0][moving] / largest[4000.0][moving]).max() < 0.4
 
 
 def test_human_features_at_comfortable_speed(subject):

@@ -15,7 +15,7 @@ import numpy as np
 
 from . import reference_gait
 from .step import (CHANNELS, COM_VX, COM_X, COM_Y, COM_Z, CYCLE, LEFT_PITCH, LEFT_X, LEFT_Y,
-                   LEFT_Z, RIGHT_PITCH, RIGHT_X, RIGHT_Y, RIGHT_Z, smootherstep)
+                   LEFT_Z, RIGHT_PITCH, RIGHT_X, RIGHT_Y, RIGHT_Z, hermite, smootherstep)
 
 #: Joint order of every joint array here and of the node's messages (names: a parameter).
 JOINTS = ('hip_flexion', 'hip_abduction', 'knee_flexion', 'ankle_dorsiflexion')
@@ -86,8 +86,12 @@ PELVIS_WALKING_SPEED = 0.1
 SWING_WEIGHT = 0.02
 LANDING_SPAN = 12.0
 LIST_WEIGHT = 1.0
-#: Least knee flexion (rad) the solve leaves a leg: it never asks for a locked knee.
+#: Least knee flexion (rad) the solve leaves a leg: it never asks for a locked knee; and the
+#: softness (m) of the smooth minimum that keeps a hip within that reach.
 KNEE_MIN_SOLVED = math.radians(1.0)
+REACH_SOFTNESS = 0.002
+#: Reference % per unit step phase at a step's ends (a step is half a cycle).
+STEP_RATE = 50.0
 #: How far (over body height) the solved hips may move against the CoM from standing.
 PELVIS_SLACK_RATIO = 0.035
 LEAD_WEIGHT = 0.3
@@ -110,10 +114,11 @@ def reference_percent(values, heel_strike_phase, toe_off_phase):
     """
     Where in the reference gait cycle each leg is: (left %, right %) of planner rows.
 
-    A step's three parts (support to heel strike, double support, support to step end) map
-    piecewise linearly onto the reference's events (heel strike 0 %, opposite toe-off, opposite
-    heel strike 50 %, toe-off); a step's ends map to fixed points of single stance, so the
-    reference time runs continuously across steps whatever their timing.
+    A step's three parts (support to heel strike, double support, support to step end) map onto
+    the reference's events (heel strike 0 %, opposite toe-off, opposite heel strike 50 %,
+    toe-off) by cubic Hermite pieces, C1 at the events; a step's ends map to fixed points of
+    single stance at 50 % per step phase, so the reference time and its rate run on
+    continuously across steps whatever their timing (docs/model.md, section 6).
     """
     cycle, vx = values[:, CYCLE], values[:, COM_VX]
     blend = _speed_blend(vx)
@@ -122,32 +127,56 @@ def reference_percent(values, heel_strike_phase, toe_off_phase):
     middle = (loading + 50.0) / 2.0            # single stance's middle: where a step starts
     left_support = cycle < 0.5
     u = np.where(left_support, 2.0 * cycle, 2.0 * cycle - 1.0)
-    u_hs = np.broadcast_to(heel_strike_phase, u.shape)
-    u_to = np.broadcast_to(toe_off_phase, u.shape)
-    first = np.clip(u / u_hs, 0.0, 1.0)
-    second = np.clip((u - u_hs) / (u_to - u_hs), 0.0, 1.0)
-    third = np.clip((u - u_to) / (1.0 - u_to), 0.0, 1.0)
-    part = np.where(u < u_hs, 0, np.where(u < u_to, 1, 2))
-    support = np.choose(part, (middle + (50.0 - middle) * first,
-                               50.0 + (stance - 50.0) * second,
-                               stance + (middle + 50.0 - stance) * third))
-    other = np.choose(part, (middle + 50.0 + (50.0 - middle) * first,
-                             loading * second,
-                             loading + (middle - loading) * third))
-    other = np.where(other >= 100.0, other - 100.0, other)
+    knots_u = (np.zeros_like(u), np.broadcast_to(heel_strike_phase, u.shape),
+               np.broadcast_to(toe_off_phase, u.shape), np.ones_like(u))
+    support = _warp(u, knots_u, (middle, np.full_like(u, 50.0), stance, middle + 50.0))
+    other = _warp(u, knots_u, (middle + 50.0, np.full_like(u, 100.0), loading + 100.0,
+                               middle + 100.0)) % 100.0
     return np.where(left_support, support, other), np.where(left_support, other, support)
+
+
+def _warp(u, knots_u, knots_p):
+    """Monotone C1 cubic Hermite through (knots_u, knots_p), slope 50 at both step ends."""
+    secants = [(knots_p[i + 1] - knots_p[i]) / (knots_u[i + 1] - knots_u[i]) for i in range(3)]
+    slopes = [np.full_like(u, STEP_RATE)]
+    for left, right in zip(secants, secants[1:]):
+        slopes.append(np.minimum((left + right) / 2.0, 3.0 * np.minimum(left, right)))
+    slopes.append(np.full_like(u, STEP_RATE))
+    part = np.where(u < knots_u[1], 0, np.where(u < knots_u[2], 1, 2))
+    out = np.empty_like(u)
+    for i in range(3):
+        chosen = part == i
+        span = (knots_u[i + 1] - knots_u[i])[chosen]
+        t = (u[chosen] - knots_u[i][chosen]) / span
+        out[chosen] = hermite(t, knots_p[i][chosen], slopes[i][chosen] * span,
+                              knots_p[i + 1][chosen], slopes[i + 1][chosen] * span)
+    return out
 
 
 def _speed_blend(vx):
     """0 at and below the comfortable reference group's speed, 1 at and above the fast one's."""
     low, high = reference_gait.SPEEDS
-    return np.clip((vx - low) / (high - low), 0.0, 1.0)
+    return smootherstep((vx - low) / (high - low))
 
 
 def _reference_curve(curves, blend, percent):
-    """The reference curve (deg -> rad) at `percent`, blended between the groups by speed."""
-    grid = np.linspace(0.0, 100.0, len(curves[0]))
-    slow, fast = (np.interp(percent, grid, c) for c in curves)
+    """
+    The reference curve (deg -> rad) at `percent`, blended between the groups by speed.
+
+    Catmull-Rom between the 2 % samples (periodic central-difference slopes, cubic Hermite
+    pieces): C1, so that the joints' rates are continuous.
+    """
+    count = len(curves[0]) - 1                  # the last sample repeats the first
+    position = np.mod(percent, 100.0) / 100.0 * count
+    index = np.minimum(position.astype(int), count - 1)
+    t = position - index
+    out = []
+    for curve in curves:
+        c = np.asarray(curve[:count], dtype=float)
+        slope = (np.roll(c, -1) - np.roll(c, 1)) / 2.0
+        nxt = (index + 1) % count
+        out.append(hermite(t, c[index], slope[index], c[nxt], slope[nxt]))
+    slow, fast = out
     return np.radians(slow + (fast - slow) * blend)
 
 
@@ -235,9 +264,11 @@ def pelvis_pose(subject, values, events, geometry=None):
                         -c_l * g_l * n_l - c_r * g_r * n_r - LEAD_WEIGHT * lead], axis=1)
         z_l, z_r, step = np.linalg.solve(matrix, rhs[:, :, None])[:, :, 0].T
         lead = lead + step
-    # A hip above its leg's reach stays at the reach (a minimum: continuous).
+    # A hip above its leg's reach stays below the reach: a smooth minimum (C-infinity, at most
+    # REACH_SOFTNESS ln 2 below the plain one), so the joints' rates stay continuous.
     (high_l, _), (high_r, _) = heights(lead, (shortest, shortest))
-    z_l, z_r = np.minimum(z_l, high_l), np.minimum(z_r, high_r)
+    z_l = high_l - REACH_SOFTNESS * np.logaddexp(0.0, (high_l - z_l) / REACH_SOFTNESS)
+    z_r = high_r - REACH_SOFTNESS * np.logaddexp(0.0, (high_r - z_r) / REACH_SOFTNESS)
     rigid = values[:, COM_Z] - geometry.hip_drop
     z_l = rigid + walking * (z_l - rigid)
     z_r = rigid + walking * (z_r - rigid)
