@@ -78,9 +78,6 @@ def ankle_positions(geometry, x, y, z, pitch):
 #: strike, about u_HS / 2).
 PELVIS_ROTATION_RATE = math.radians(5.5) / 1.3
 PELVIS_ROTATION_PEAK = 0.175
-#: Forward CoM speed (m/s) below which the pelvis eases to its standing pose (smootherstep of
-#: vx / this): a start eases in, a stop out, and every walking speed from 0.1 m/s has it all.
-PELVIS_WALKING_SPEED = 0.1
 #: The pelvis solve's weights (docs/model.md, section 6): a loaded leg counts 1, a swinging
 #: leg SWING_WEIGHT (_solve_weight), the list's pull to its reference LIST_WEIGHT.
 SWING_WEIGHT = 0.02
@@ -159,25 +156,33 @@ def _speed_blend(vx):
     return smootherstep((vx - low) / (high - low))
 
 
-def _reference_curve(curves, blend, percent):
+def _catmull_rom(curves):
+    """Samples and central-difference slopes (deg per sample) of periodic reference curves."""
+    samples = np.asarray(curves, dtype=float)[:, :-1]   # the last sample repeats the first
+    return samples, (np.roll(samples, -1, axis=1) - np.roll(samples, 1, axis=1)) / 2.0
+
+
+_KNEE, _TILT, _LIST = (_catmull_rom(c) for c in (reference_gait.KNEE, reference_gait.TILT,
+                                                 reference_gait.LIST))
+
+
+def _reference_curve(curve, blend, percent):
     """
-    The reference curve (deg -> rad) at `percent`, blended between the groups by speed.
+    A reference curve (deg -> rad) at `percent`, blended between the groups by speed.
 
     Catmull-Rom between the 2 % samples (periodic central-difference slopes, cubic Hermite
     pieces): C1, so that the joints' rates are continuous.
     """
-    count = len(curves[0]) - 1                  # the last sample repeats the first
-    position = np.mod(percent, 100.0) / 100.0 * count
+    samples, slopes = curve
+    count = samples.shape[1]
+    position = np.mod(percent, 100.0) * (count / 100.0)
     index = np.minimum(position.astype(int), count - 1)
+    following = index + 1
+    following[following == count] = 0
     t = position - index
-    out = []
-    for curve in curves:
-        c = np.asarray(curve[:count], dtype=float)
-        slope = (np.roll(c, -1) - np.roll(c, 1)) / 2.0
-        nxt = (index + 1) % count
-        out.append(hermite(t, c[index], slope[index], c[nxt], slope[nxt]))
-    slow, fast = out
-    return np.radians(slow + (fast - slow) * blend)
+    both = hermite(t, samples[:, index], slopes[:, index], samples[:, following],
+                   slopes[:, following])
+    return np.radians(both[0] + (both[1] - both[0]) * blend)
 
 
 def _solve_weight(percent, stance):
@@ -215,26 +220,26 @@ def pelvis_pose(subject, values, events, geometry=None):
     the CoM that bring each leg's knee nearest the reference gait's (weighted by
     _solve_weight), the list nearest its reference (LIST_WEIGHT) and the lead nearest 0
     (LEAD_WEIGHT), linearised and solved twice; a hip beyond its leg's reach stays at the
-    reach. Tilt follows its reference, rotation the law above. Below PELVIS_WALKING_SPEED it
-    eases to standing: level, over the CoM, hip_drop below it. `events`: the steps'
-    (heel-strike phase, toe-off phase), scalars or one per row.
+    reach. Tilt follows its reference, rotation the law above. `events`: the steps'
+    (heel-strike phase, toe-off phase, walking share), scalars or one per row (step_events);
+    the walking share eases the pelvis from standing (0: level, over the CoM, hip_drop below
+    it) to the solved one (1).
     """
     geometry = geometry or LegGeometry.of(subject)
     values = np.atleast_2d(values)
     vx = values[:, COM_VX]
-    walking = smootherstep(vx / PELVIS_WALKING_SPEED)
+    walking = np.broadcast_to(events[2], vx.shape)
     blend = _speed_blend(vx)
     stance = np.interp(blend, (0.0, 1.0), reference_gait.STANCE_PCT)
-    percents = reference_percent(values, *events)
+    percents = reference_percent(values, events[0], events[1])
     yaw = pelvis_rotation(values)
-    tilt = walking * _reference_curve(reference_gait.TILT, blend, percents[0])
-    list_reference = walking * _reference_curve(reference_gait.LIST, blend, percents[0])
+    tilt = walking * _reference_curve(_TILT, blend, percents[0])
+    list_reference = walking * _reference_curve(_LIST, blend, percents[0])
     ankles, offsets, lengths, weights = [], [], [], []
     for side, percent in ((1, percents[0]), (-1, percents[1])):
         ankles.append(ankle_positions(geometry, *(values[:, c] for c in _side_columns(side))))
         offsets.append(_hip_offsets(geometry, yaw, tilt, list_reference, side))
-        lengths.append(_leg_length(geometry, _reference_curve(reference_gait.KNEE, blend,
-                                                              percent)))
+        lengths.append(_leg_length(geometry, _reference_curve(_KNEE, blend, percent)))
         weights.append(_solve_weight(percent, stance))
     shortest = _leg_length(geometry, KNEE_MIN_SOLVED)
     d = 2.0 * geometry.hip_half_width * np.sin(list_reference) * np.cos(tilt)
@@ -254,15 +259,17 @@ def pelvis_pose(subject, values, events, geometry=None):
         # Normal equations of c_L (z_L - n_L - g_L e)^2 + c_R (z_R - n_R - g_R e)^2
         # + LIST_WEIGHT (z_L - z_R - d)^2 + LEAD_WEIGHT (lead + e)^2 in (z_L, z_R, e).
         c_l, c_r, lam = weights[0], weights[1], LIST_WEIGHT
-        matrix = np.empty((len(values), 3, 3))
-        matrix[:, 0, 0], matrix[:, 1, 1] = c_l + lam, c_r + lam
-        matrix[:, 0, 1] = matrix[:, 1, 0] = -lam
-        matrix[:, 0, 2] = matrix[:, 2, 0] = -c_l * g_l
-        matrix[:, 1, 2] = matrix[:, 2, 1] = -c_r * g_r
-        matrix[:, 2, 2] = c_l * g_l ** 2 + c_r * g_r ** 2 + LEAD_WEIGHT
-        rhs = np.stack([c_l * n_l + lam * d, c_r * n_r - lam * d,
-                        -c_l * g_l * n_l - c_r * g_r * n_r - LEAD_WEIGHT * lead], axis=1)
-        z_l, z_r, step = np.linalg.solve(matrix, rhs[:, :, None])[:, :, 0].T
+        # Eliminate the hips (a 2x2 solve in closed form), then solve for the lead's step.
+        det = c_l * c_r + lam * (c_l + c_r)
+        b_l, b_r = c_l * n_l + lam * d, c_r * n_r - lam * d
+        k_l, k_r = c_l * g_l, c_r * g_r
+        z_l0 = ((c_r + lam) * b_l + lam * b_r) / det
+        z_r0 = (lam * b_l + (c_l + lam) * b_r) / det
+        w_l = ((c_r + lam) * k_l + lam * k_r) / det
+        w_r = (lam * k_l + (c_l + lam) * k_r) / det
+        step = ((-k_l * n_l - k_r * n_r - LEAD_WEIGHT * lead + k_l * z_l0 + k_r * z_r0)
+                / (k_l * g_l + k_r * g_r + LEAD_WEIGHT - k_l * w_l - k_r * w_r))
+        z_l, z_r = z_l0 + w_l * step, z_r0 + w_r * step
         lead = lead + step
     # A hip above its leg's reach stays below the reach: a smooth minimum (C-infinity, at most
     # REACH_SOFTNESS ln 2 below the plain one), so the joints' rates stay continuous.
@@ -394,19 +401,27 @@ def limit_violations(subject, angles, excess, tolerance=1e-9):
 CHECK_SAMPLES = 120
 
 
-#: Reference timing for rows that stand (any: the pelvis stands level whatever it says).
-STANDING_EVENTS = (0.5, 0.75)
+#: Events of rows that stand: walking share 0 (the timing is then unused).
+STANDING_EVENTS = (0.5, 0.75, 0.0)
 
 
-def step_events(step):
-    """The reference timing (legs.reference_percent) of a planned step."""
-    return step.heel_strike_phase, step.toe_off_phase
+def step_events(step, tau):
+    """
+    The events (pelvis_pose) of a planned step at times `tau`: its timing and walking share.
+
+    The share eases in over a start step and out over a stop step (smootherstep of tau / T,
+    C2 at both ends), so that the pelvis leaves and reaches its standing pose at a walk.
+    """
+    ease = smootherstep(np.asarray(tau, dtype=float) / step.duration)
+    share = ease if step.kind == 'start' else 1.0 - ease if step.kind == 'stop' else 1.0
+    return step.heel_strike_phase, step.toe_off_phase, share
 
 
 def step_limits(step):
     """Say what the legs cannot do over one planned step: a list of reasons (empty: they can)."""
-    values, _ = step.evaluate(np.linspace(0.0, step.duration, CHECK_SAMPLES))
-    angles, excess, centre = leg_angles(step.subject, values, step_events(step))
+    times = np.linspace(0.0, step.duration, CHECK_SAMPLES)
+    values, _ = step.evaluate(times)
+    angles, excess, centre = leg_angles(step.subject, values, step_events(step, times))
     return (limit_violations(step.subject, angles, excess)
             + pelvis_violations(step.subject, values, centre))
 
@@ -443,13 +458,19 @@ def evaluate_with_joints(step, times):
     """
     Rows with joints (n, ROW_WITH_JOINTS) and phase codes of a step at sorted `times`.
 
-    Velocities are central differences of the angles of the step evaluated VELOCITY_STEP
-    either side (one-sided at the step's ends), so they are as continuous as the step is. The
-    samples and both neighbours go through one evaluation and one inverse kinematics (sorted
-    together, then put back): a third of the calls, which is most of the cost of a long step.
+    Velocities: on three or more samples, second-order differences of the angles over the
+    samples themselves (np.gradient, one-sided at the ends; the planner's grid is 1 kHz or
+    finer in time than the joints move: O(h^2), about 1e-3 rad/s); on fewer, central
+    differences VELOCITY_STEP either side. One evaluation and one inverse kinematics either
+    way.
     """
     times = np.asarray(times, dtype=float)
     count = len(times)
+    if count >= 3 and np.all(np.diff(times) > 0.0):
+        values, phase = step.evaluate(times)
+        angles, _, centre = leg_angles(step.subject, values, step_events(step, times))
+        rates = np.gradient(angles, times, axis=0, edge_order=2)
+        return np.hstack([values, centre, angles, rates]), phase
     later = np.minimum(times + VELOCITY_STEP, step.duration)
     earlier = np.maximum(times - VELOCITY_STEP, 0.0)
     together = np.concatenate((times, later, earlier))
@@ -457,7 +478,7 @@ def evaluate_with_joints(step, times):
     rows, codes = step.evaluate(together[order])
     values, phase = np.empty_like(rows), np.empty_like(codes)
     values[order], phase[order] = rows, codes
-    angles, _, centre = leg_angles(step.subject, values, step_events(step))
+    angles, _, centre = leg_angles(step.subject, values, step_events(step, together))
     rates = (angles[count:2 * count] - angles[2 * count:]) / (later - earlier)[:, None]
     return np.hstack([values[:count], centre[:count], angles[:count], rates]), phase[:count]
 
