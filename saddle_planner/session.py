@@ -77,14 +77,18 @@ ACTIVATION = TopicSpec('~/activation', 'builtin_interfaces/msg/Time', 'log', LAT
                        "each activation: the plan's time origin")
 JOINT_SETPOINTS = TopicSpec('joint_setpoints', 'sensor_msgs/msg/JointState', 'out', SETPOINT_QOS,
                             'rate_hz (same stamp as the poses)')
+PELVIS_SETPOINT = TopicSpec('pelvis_setpoint', POSE, 'out', SETPOINT_QOS,
+                            'rate_hz (same stamp as the poses)')
 JOINT_TRAJECTORY = TopicSpec('joint_trajectory', 'trajectory_msgs/msg/JointTrajectory', 'out',
                              LATCHED_QOS, 'at each step start and when a command changes the '
                              'next step')
 
 SETPOINTS = (COM_SETPOINT, LEFT_FOOT_SETPOINT, RIGHT_FOOT_SETPOINT)
 COMMANDS = (TARGET_SPEED, CMD_VEL)
-#: Published only with joints.enabled.
-JOINT_TOPICS = (JOINT_SETPOINTS, JOINT_TRAJECTORY)
+#: Published only with joints.enabled (the pelvis is solved with the joints).
+JOINT_TOPICS = (JOINT_SETPOINTS, PELVIS_SETPOINT, JOINT_TRAJECTORY)
+#: Poses published every tick that take QoS overrides: the setpoints, and the pelvis with joints.
+OVERRIDABLE = SETPOINTS + (PELVIS_SETPOINT,)
 TOPICS = SETPOINTS + (GAIT_PHASE, GAIT_CYCLE, PLANNED_PATH, GAIT_MARKERS, DIAGNOSTICS) + \
     COMMANDS + (APPLIED_COMMAND, ACTIVATION) + JOINT_TOPICS
 LOGGED = tuple(topic for topic in TOPICS if topic.logged)

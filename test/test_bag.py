@@ -134,9 +134,11 @@ def test_replan_of_a_fresh_session_is_zero(session):
     result = gait('replan', session['bag'])
     assert result.returncode == 0, result.stderr
     lines = result.stdout.splitlines()
-    assert len(lines) == 3
+    assert len(lines) == 4                  # com, feet and (joints on by default) the pelvis
     for line in lines:
         assert 'largest deviation 0 m' in line, line
+    pelvis = next(line for line in lines if line.startswith('pelvis_setpoint: '))
+    assert float(pelvis.split('tilt/list/rotation ')[1].split()[0]) < 1e-12, pelvis
 
 
 def test_bag_info_json_of_a_session(session):
@@ -145,6 +147,7 @@ def test_bag_info_json_of_a_session(session):
     info = json.loads(result.stdout)
     counts = {t['name'].rsplit('/', 1)[-1]: t['count'] for t in info['topics']}
     assert counts['com_setpoint'] == counts['left_foot_setpoint'] >= len(session['received'])
+    assert counts['pelvis_setpoint'] == counts['com_setpoint']      # joints on by default
     assert info['message_count'] == sum(t['count'] for t in info['topics'])
     assert info['duration_s'] > 3.0
 

@@ -8,7 +8,9 @@ import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.typesys import get_typestore, Stores
-from saddle_planner.model.legs import DEFAULT_JOINT_NAMES, ROW_WITH_JOINTS
+from saddle_planner.model.frames import quaternion_pelvis
+from saddle_planner.model.legs import (DEFAULT_JOINT_NAMES, JOINT_ANGLES, PELVIS_ANGLES,
+                                       PELVIS_CENTRE, ROW_WITH_JOINTS)
 from saddle_planner.model.step import COM_X, LEFT_PITCH, LEFT_X, RIGHT_PITCH, RIGHT_X
 from saddle_planner.node.fast_cdr import (JointStateCdr, JointTrajectoryCdr, PoseStampedCdr,
                                           SetpointsCdr)
@@ -63,7 +65,9 @@ def test_joint_state_round_trip(names):
 
 def test_an_empty_effort_is_what_rosbags_cannot_read():
     """Why effort is full (of NaN): rclpy's own JointState with an empty effort fails there."""
-    message = JointState(name=list(DEFAULT_JOINT_NAMES), position=[0.1] * 8, velocity=[0.2] * 8)
+    count = len(DEFAULT_JOINT_NAMES)
+    message = JointState(name=list(DEFAULT_JOINT_NAMES), position=[0.1] * count,
+                         velocity=[0.2] * count)
     with pytest.raises(Exception, match='size mismatch'):
         ROSBAGS.deserialize_cdr(serialize_message(message), 'sensor_msgs/msg/JointState')
 
@@ -81,6 +85,33 @@ def test_setpoints_bytes_are_the_poses_of_the_row(frame):
         assert com == pose_stamped(frame, stamp_ns, row, COM_X)
         assert left == pose_stamped(frame, stamp_ns, row, LEFT_X, row[LEFT_PITCH])
         assert right == pose_stamped(frame, stamp_ns, row, RIGHT_X, row[RIGHT_PITCH])
+        pelvis = deserialize_message(cdr.pelvis(row, sec, nanosec), PoseStamped)
+        assert pelvis.header == com.header
+        p, q = pelvis.pose.position, pelvis.pose.orientation
+        assert [p.x, p.y, p.z] == row[PELVIS_CENTRE]
+        assert math.isclose(q.x ** 2 + q.y ** 2 + q.z ** 2 + q.w ** 2, 1.0, rel_tol=1e-12)
+        # tilt within +-2 rad may pass pi / 2: compare rotations, not angles.
+        expected = rotation(*row[JOINT_ANGLES][PELVIS_ANGLES])
+        assert np.abs(quaternion_matrix(q.x, q.y, q.z, q.w) - expected).max() < 1e-12
+        if abs(row[JOINT_ANGLES][PELVIS_ANGLES][0]) < 1.5:
+            assert np.allclose(quaternion_pelvis(q.x, q.y, q.z, q.w),
+                               row[JOINT_ANGLES][PELVIS_ANGLES], atol=1e-9)
+
+
+def rotation(tilt, list_, yaw):
+    """R_z(yaw) R_y(tilt) R_x(list), the pelvis's rotation as legs.hip_positions applies it."""
+    c, s = math.cos, math.sin
+    z = np.array([[c(yaw), -s(yaw), 0.0], [s(yaw), c(yaw), 0.0], [0.0, 0.0, 1.0]])
+    y = np.array([[c(tilt), 0.0, s(tilt)], [0.0, 1.0, 0.0], [-s(tilt), 0.0, c(tilt)]])
+    x = np.array([[1.0, 0.0, 0.0], [0.0, c(list_), -s(list_)], [0.0, s(list_), c(list_)]])
+    return z @ y @ x
+
+
+def quaternion_matrix(x, y, z, w):
+    """The rotation matrix of a unit quaternion."""
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
 
 @pytest.mark.parametrize('names', [DEFAULT_JOINT_NAMES, ('a', 'bb', 'ccc', 'd', 'e', 'f', 'g',

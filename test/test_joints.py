@@ -173,7 +173,8 @@ def test_planner_without_joints_has_the_pose_row_only(subject):
 
 # ---- the node ----------------------------------------------------------------------------
 
-NAMES = ['lh_fe', 'lh_aa', 'lk', 'la', 'rh_fe', 'rh_aa', 'rk', 'ra']
+NAMES = ['lh_fe', 'lh_aa', 'lk', 'la', 'rh_fe', 'rh_aa', 'rk', 'ra', 'p_tilt', 'p_list',
+         'p_rot']
 
 
 @pytest.mark.ros
@@ -193,7 +194,7 @@ def test_node_publishes_joint_setpoints_and_trajectories(tmp_path, probe):
         process.stop()
     message = states[-1][1]
     assert list(message.name) == NAMES
-    assert len(message.position) == 8 and len(message.velocity) == 8
+    assert len(message.position) == 11 and len(message.velocity) == 11
     stamp_of = {(m.header.stamp.sec, m.header.stamp.nanosec) for _, m in poses}
     joint_stamps = [(m.header.stamp.sec, m.header.stamp.nanosec) for _, m in states]
     assert sum(s in stamp_of for s in joint_stamps) > 0.95 * len(joint_stamps)   # same ticks
@@ -204,7 +205,11 @@ def test_node_publishes_joint_setpoints_and_trajectories(tmp_path, probe):
     offsets = [p.time_from_start.sec + p.time_from_start.nanosec * 1e-9
                for p in trajectory.points]
     assert np.all(np.diff(offsets) > 0) and offsets[-1] > 0.5     # the rest of this step and next
-    assert all(len(p.positions) == 8 and len(p.velocities) == 8 for p in trajectory.points)
+    assert all(len(p.positions) == 11 and len(p.velocities) == 11 for p in trajectory.points)
+    # The pelvis: rotation about z walking at 1.2 m/s (legs.pelvis_rotation), list about x.
+    rotation = np.array([m.position[10] for _, m in states])
+    assert rotation.max() > math.radians(3.0) and rotation.min() < -math.radians(3.0)
+    assert np.ptp([m.position[9] for _, m in states]) > math.radians(2.0)
 
 
 @pytest.mark.ros
@@ -223,9 +228,10 @@ def test_joints_disabled_means_no_joint_topics(tmp_path, probe):
 
 @pytest.mark.ros
 @pytest.mark.parametrize('names, message', [
-    (['a'] * 8, 'repeat; allowed: 8 distinct names'),
+    (['a'] * 11, 'repeat; allowed: 11 distinct names'),
     (['a', 'b'], '2 names'),
-    (['a b', 'b', 'c', 'd', 'e', 'f', 'g', 'h'], "name 'a b'; allowed: non-empty, no spaces"),
+    (list('abcdefgh'), '8 names'),                       # the names before the pelvis
+    (['a b'] + list('bcdefghijk'), "name 'a b'; allowed: non-empty, no spaces"),
 ])
 def test_bad_joint_names_are_refused_before_publishing(tmp_path, probe, names, message):
     params = tmp_path / 'bad.yaml'

@@ -78,6 +78,8 @@ def test_three_readers_agree_on_every_message_of_every_topic(session):
     counts = collections.Counter(topic for (topic, _), _ in from_rclpy)
     assert counts[f'{session["namespace"]}/joint_setpoints'] > 100, counts
     assert counts[f'{session["namespace"]}/joint_trajectory'] > 2, counts
+    assert counts[f'{session["namespace"]}/pelvis_setpoint'] == \
+        counts[f'{session["namespace"]}/joint_setpoints'], counts
     for name in ('com_setpoint', 'gait_markers', 'planned_path', 'gait_phase', 'target_speed'):
         assert counts[f'{session["namespace"]}/{name}'] > 0, (name, counts)
     assert counts['/diagnostics'] > 0, counts
@@ -95,4 +97,4 @@ def test_three_readers_agree_on_every_message_of_every_topic(session):
         assert sorted(map(repr, values)) == sorted(map(repr, mcap_values[key])) == \
             sorted(map(repr, rosbags_values[key])), key
     joint = next(v for (topic, _), v in from_rclpy if topic.endswith('/joint_setpoints'))
-    assert len(joint['effort']) == 8 and set(joint['effort']) == {'NaN'}
+    assert len(joint['effort']) == 11 and set(joint['effort']) == {'NaN'}

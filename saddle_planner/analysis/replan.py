@@ -12,14 +12,22 @@ from .. import session
 from ..bag.reader import Bag, BagReadError, refuse_damaged
 from ..bag.tools import decode, typed_topics
 from ..model import StepPlanner
-from ..model.frames import quaternion_pitch
+from ..model.frames import quaternion_pelvis, quaternion_pitch
+from ..model.legs import JOINT_ANGLES, PELVIS_ANGLES, PELVIS_CENTRE
 from ..model.step import COM_X, LEFT_PITCH, LEFT_X, RIGHT_PITCH, RIGHT_X
 from ..node.parameters import settings_from
 
-#: Each setpoint topic: its first position channel and its pitch channel (None: the CoM).
+#: Each setpoint topic: its first position channel and its pitch channel (None: the CoM;
+#: PELVIS: the pelvis's tilt, list and rotation, compared as angles_rad).
+PELVIS = 'pelvis'
 COLUMNS = {session.COM_SETPOINT.last_name: (COM_X, None),
            session.LEFT_FOOT_SETPOINT.last_name: (LEFT_X, LEFT_PITCH),
-           session.RIGHT_FOOT_SETPOINT.last_name: (RIGHT_X, RIGHT_PITCH)}
+           session.RIGHT_FOOT_SETPOINT.last_name: (RIGHT_X, RIGHT_PITCH),
+           session.PELVIS_SETPOINT.last_name: (PELVIS_CENTRE.start, PELVIS)}
+#: The pelvis's angles in a row with joints.
+PELVIS_COLUMNS = slice(JOINT_ANGLES.start + PELVIS_ANGLES.start,
+                       JOINT_ANGLES.start + PELVIS_ANGLES.stop)
+POSES = session.SETPOINTS + (session.PELVIS_SETPOINT,)
 
 
 def replan(path):
@@ -37,11 +45,13 @@ def replan(path):
     except (ValueError, KeyError, TypeError) as error:
         raise BagReadError(f'{path}: the recorded parameters cannot be used: {error}') from None
     planner = StepPlanner(settings.subject, settings.planner)
-    topics = typed_topics(bag, (session.ACTIVATION, session.APPLIED_COMMAND) + session.SETPOINTS)
+    topics = typed_topics(bag, (session.ACTIVATION, session.APPLIED_COMMAND) + POSES)
     if not any(spec is session.ACTIVATION for spec, _ in topics.values()):
         raise BagReadError(f'{path}: no activation topic: not a saddle_planner session')
-    worst = {spec.last_name: {'count': 0, 'position_m': 0.0, 'pitch_rad': 0.0}
-             for spec, _ in topics.values() if spec in session.SETPOINTS}
+    worst = {spec.last_name: dict({'count': 0, 'position_m': 0.0},
+                                  **({'angles_rad': 0.0} if spec is session.PELVIS_SETPOINT
+                                     else {'pitch_rad': 0.0}))
+             for spec, _ in topics.values() if spec in POSES}
     origin = None
     for topic, _, data, log_time, _ in bag.messages(set(topics)):
         spec, kind = topics[topic]
@@ -61,8 +71,13 @@ def replan(path):
             entry = worst[spec.last_name]
             entry['count'] += 1
             entry['position_m'] = max(entry['position_m'], error)
-            if pitch_column is not None:
-                orientation = message.pose.orientation
+            orientation = message.pose.orientation
+            if pitch_column is PELVIS:
+                angles = quaternion_pelvis(orientation.x, orientation.y, orientation.z,
+                                           orientation.w)
+                entry['angles_rad'] = max(entry['angles_rad'], max(
+                    abs(a - b) for a, b in zip(angles, row[PELVIS_COLUMNS])))
+            elif pitch_column is not None:
                 entry['pitch_rad'] = max(entry['pitch_rad'], abs(
                     quaternion_pitch(orientation.y, orientation.w) - row[pitch_column]))
     if not any(entry['count'] for entry in worst.values()):

@@ -401,8 +401,11 @@ def command_replan(args):
     from ..analysis.replan import replan
     worst = replan(args.bag)
     for name, entry in worst.items():
-        pitch = (f', pitch {entry["pitch_rad"]:.3g} rad'
-                 if name != session.COM_SETPOINT.last_name else '')
+        if 'angles_rad' in entry:                       # the pelvis
+            pitch = f', tilt/list/rotation {entry["angles_rad"]:.3g} rad'
+        else:
+            pitch = (f', pitch {entry["pitch_rad"]:.3g} rad'
+                     if name != session.COM_SETPOINT.last_name else '')
         print(f'{name}: {entry["count"]} setpoints, largest deviation '
               f'{entry["position_m"]:.3g} m{pitch}')
     return 0

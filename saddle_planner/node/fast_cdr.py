@@ -18,7 +18,8 @@ from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
-from ..model.frames import pitch_quaternion
+from ..model.frames import pelvis_quaternion, pitch_quaternion
+from ..model.legs import JOINT_ANGLES, PELVIS_ANGLES, PELVIS_CENTRE
 from ..model.step import COM_X, COM_Y, COM_Z, LEFT_PITCH, LEFT_X, RIGHT_PITCH, RIGHT_X
 
 _STAMP = struct.Struct('<iI')
@@ -53,8 +54,13 @@ class PoseStampedCdr:
         return bytes(data)
 
 
+#: Where a row with joints holds the pelvis centre and its (tilt, list, rotation).
+_PELVIS_AT = PELVIS_CENTRE.start
+_PELVIS_ANGLES_AT = JOINT_ANGLES.start + PELVIS_ANGLES.start
+
+
 class SetpointsCdr:
-    """The CoM, left and right foot PoseStamped of a planner row, as CDR bytes in one frame."""
+    """The CoM, left and right foot (and pelvis) PoseStamped of a planner row, as CDR bytes."""
 
     def __init__(self, frame_id):
         self._pose = PoseStampedCdr(frame_id)
@@ -70,6 +76,17 @@ class SetpointsCdr:
                      left_y, 0.0, left_w),
                 pose(sec, nanosec, values[RIGHT_X], values[RIGHT_X + 1], values[RIGHT_X + 2],
                      0.0, right_y, 0.0, right_w))
+
+    def pelvis(self, values, sec, nanosec):
+        """
+        Return the pelvis PoseStamped bytes of a row with joints (a list, legs.ROW_WITH_JOINTS).
+
+        Position: the pelvis centre; orientation: R_z(rotation) R_y(tilt) R_x(list).
+        """
+        at, angles = _PELVIS_AT, _PELVIS_ANGLES_AT
+        return self._pose.serialize(sec, nanosec, values[at], values[at + 1], values[at + 2],
+                                    *pelvis_quaternion(values[angles], values[angles + 1],
+                                                       values[angles + 2]))
 
 
 class JointStateCdr:

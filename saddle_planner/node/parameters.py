@@ -18,7 +18,7 @@ from ..model.planner import HANDOVER_MARGIN
 from ..model.subject import RANGES as SUBJECT_RANGES
 from ..parameter_file import (ParameterFileError, resolve, section_applies,  # noqa: F401
                               subject_mapping)
-from ..session import NODE_NAME, SETPOINTS
+from ..session import NODE_NAME, OVERRIDABLE
 
 EXECUTORS = ('single_threaded', 'events')
 
@@ -107,9 +107,10 @@ SPECS = _subject_specs() + [
          choices=A_Y_LAWS),
     Spec('joints.enabled', True, 'plan hip, knee and ankle angles and publish joint_setpoints '
          'and joint_trajectory'),
-    Spec('joints.names', list(DEFAULT_JOINT_NAMES), 'the 8 joint names in the messages, in the '
-         'order left hip flexion, hip abduction, knee flexion, ankle dorsiflexion, then right: '
-         "as the exoskeleton's URDF names them", max_length=128),
+    Spec('joints.names', list(DEFAULT_JOINT_NAMES), 'the 11 joint names in the messages, in the '
+         'order left hip flexion, hip abduction, knee flexion, ankle dorsiflexion, then right, '
+         "then pelvis tilt, list, rotation: as the exoskeleton's URDF names them",
+         max_length=128),
     Spec('readings', 'human', 'human: follow people where the paper is silent; paper: the '
          "paper's model alone (mirror toe-off, half-cosine eq. 8, A_y as printed), to "
          'reproduce its results (config/subjects/paper.yaml)', choices=READINGS),
@@ -254,12 +255,13 @@ def check_qos_override(name, value, node):
     """
     Return None if `qos_overrides.<topic>.publisher.<policy>` can be honoured, else why not.
 
-    rclpy applies an override only to a topic that offers it (the setpoints), keyed by the
+    rclpy applies an override only to a topic that offers it (the setpoints and
+    pelvis_setpoint; session.OVERRIDABLE), keyed by the
     topic's resolved name, and fails the node with a message that names no parameter for a bad
     value; an override nothing offers is ignored without a word.
     """
     namespace = node.rsplit('/', 1)[0]
-    topics = [f'{namespace}/{topic.name}' for topic in SETPOINTS]
+    topics = [f'{namespace}/{topic.name}' for topic in OVERRIDABLE]
     allowed = ', '.join(f'qos_overrides.{t}.publisher.{p}' for t in topics[:1]
                         for p in QOS_POLICIES)
     rest, _, policy = name[len('qos_overrides.'):].rpartition('.')

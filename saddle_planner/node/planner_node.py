@@ -124,7 +124,7 @@ DIAGNOSTIC_LEVELS = {health.OK: DiagnosticStatus.OK, health.WARN: DiagnosticStat
 
 
 class PlannerNode(LifecycleNode):
-    """Target speed in; CoM and foot PoseStamped setpoints out (see README interface table)."""
+    """Target speed in; CoM, foot and pelvis PoseStamped setpoints out (README interfaces)."""
 
     def __init__(self, parameter_sources=None, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
@@ -249,7 +249,7 @@ class PlannerNode(LifecycleNode):
             kind, qos = message_class(topic.type_name), qos_profile(topic.qos)
             if topic.direction == 'out':
                 options = ({'qos_overriding_options': overrides}
-                           if topic in session.SETPOINTS else {})
+                           if topic in session.OVERRIDABLE else {})
                 self._entities[topic] = self.create_lifecycle_publisher(
                     kind, topic.name, qos, **options)
             elif topic.direction == 'in':
@@ -262,6 +262,7 @@ class PlannerNode(LifecycleNode):
                                           entity(session.GAIT_MARKERS))
         self.diagnostics_pub = entity(session.DIAGNOSTICS)
         self.joint_pub = entity(session.JOINT_SETPOINTS)
+        self.pelvis_pub = entity(session.PELVIS_SETPOINT)
         self.trajectory_pub = entity(session.JOINT_TRAJECTORY)
         self._joint_cdr = JointStateCdr(self.settings.joint_names) if joints else None
         self._trajectory_cdr = JointTrajectoryCdr(self.settings.joint_names) if joints else None
@@ -274,7 +275,8 @@ class PlannerNode(LifecycleNode):
         self._log_topics = (self.com_pub.topic_name, self.left_pub.topic_name,
                             self.right_pub.topic_name, self.phase_pub.topic_name,
                             self.cycle_pub.topic_name,
-                            self.joint_pub.topic_name if joints else None)
+                            self.joint_pub.topic_name if joints else None,
+                            self.pelvis_pub.topic_name if joints else None)
 
     def _private_name(self, topic):
         """Return the resolved name of a node-private (`~/`) contract topic."""
@@ -429,7 +431,7 @@ class PlannerNode(LifecycleNode):
         self._entities = {}              # contract TopicSpec -> publisher or subscription
         self.com_pub = self.left_pub = self.right_pub = None
         self.phase_pub = self.cycle_pub = self.path_pub = self.marker_pub = None
-        self.diagnostics_pub = self.joint_pub = self.trajectory_pub = None
+        self.diagnostics_pub = self.joint_pub = self.trajectory_pub = self.pelvis_pub = None
         self._joint_cdr = self._trajectory_cdr = None
         self._command_subscriptions = []
 
@@ -462,19 +464,22 @@ class PlannerNode(LifecycleNode):
             self.right_pub.publish(right)
             log = self.log
             joint_cdr, joint_bytes = self._joint_cdr, None
-            if joint_cdr is not None:
+            if joint_cdr is not None:                   # the pelvis is solved with the joints
                 joint_bytes = joint_cdr.serialize(sec, nanosec, values[JOINT_ANGLES],
                                                   values[JOINT_VELOCITIES])
+                pelvis = self._setpoints.pelvis(values, sec, nanosec)
                 self.joint_pub.publish(joint_bytes)
+                self.pelvis_pub.publish(pelvis)
             if log is not None:
                 write = log.writer.write
                 (com_topic, left_topic, right_topic, phase_topic, cycle_topic,
-                 joint_topic) = self._log_topics
+                 joint_topic, pelvis_topic) = self._log_topics
                 write(com_topic, com, now_ns)
                 write(left_topic, left, now_ns)
                 write(right_topic, right, now_ns)
                 if joint_bytes is not None:
                     write(joint_topic, joint_bytes, now_ns)
+                    write(pelvis_topic, pelvis, now_ns)
             if phase != run.last_phase:
                 self._phase_msg.data = phase
                 self.phase_pub.publish(self._phase_msg)
