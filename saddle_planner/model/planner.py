@@ -118,7 +118,7 @@ class PlannedStep:
         self.rate = sample_rate
         self.times, relative, self.phase, self._slopes = self._grid(step, sample_rate, joints)
         values = relative.copy()
-        for column in (COM_X, LEFT_X, RIGHT_X):
+        for column in _x_columns(joints):
             values[:, column] += step.start.support_x
         self.values = values
         self._last = len(self.times) - 2
@@ -139,7 +139,7 @@ class PlannedStep:
         else:
             times[-1] = step.duration
         values, phase = evaluate_with_joints(step, times) if joints else step.evaluate(times)
-        for column in (COM_X, LEFT_X, RIGHT_X):
+        for column in _x_columns(joints):
             values[:, column] -= start.support_x
         slopes = np.diff(values, axis=0) / np.diff(times)[:, None]
         for array in (times, values, phase, slopes):
@@ -163,6 +163,11 @@ class PlannedStep:
         tau = np.clip(np.asarray(times, dtype=float) - self.start_time, 0.0, self.times[-1])
         i = np.minimum((tau * self.rate).astype(np.int64), self._last)
         return self.values[i] + (tau - self.times[i])[:, None] * self._slopes[i]
+
+
+def _x_columns(joints):
+    """The forward positions of a row, which a step's grid holds relative to its support foot."""
+    return (COM_X, LEFT_X, RIGHT_X) + ((PELVIS_CENTRE.start,) if joints else ())
 
 
 class Standing:
