@@ -224,6 +224,7 @@ def test_joints_disabled_means_no_joint_topics(tmp_path, probe):
         process.stop()
     assert not states
     assert not probe.node.get_publishers_info_by_topic(probe.topic('joint_setpoints'))
+    assert not probe.node.get_publishers_info_by_topic(probe.topic('pelvis_setpoint'))
 
 
 @pytest.mark.ros
