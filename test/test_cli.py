@@ -73,14 +73,24 @@ def test_generate_constant_speed(tmp_path):
     rows = read_csv(out)
     assert list(rows[0]) == ['t', 'com_x', 'com_y', 'com_z', 'com_vx', 'com_vy', 'com_vz',
                              'left_x', 'left_y', 'left_z', 'left_pitch', 'right_x', 'right_y',
-                             'right_z', 'right_pitch', 'phase', 'speed', 'left_hip_flexion',
-                             'left_hip_abduction', 'left_knee_flexion', 'left_ankle_dorsiflexion',
-                             'right_hip_flexion', 'right_hip_abduction', 'right_knee_flexion',
-                             'right_ankle_dorsiflexion']
+                             'right_z', 'right_pitch', 'phase', 'speed', 'pelvis_x', 'pelvis_y',
+                             'pelvis_z', 'left_hip_flexion', 'left_hip_abduction',
+                             'left_knee_flexion', 'left_ankle_dorsiflexion', 'right_hip_flexion',
+                             'right_hip_abduction', 'right_knee_flexion',
+                             'right_ankle_dorsiflexion', 'pelvis_tilt', 'pelvis_list',
+                             'pelvis_rotation']
     assert len(rows) == 1601
     # Joint angles in rad: the knee flexes in swing, as the legs' IK of the same row says.
     knee = np.array([float(r['left_knee_flexion']) for r in rows])
     assert 0.9 < knee.max() < 1.3 and knee.min() > -0.1
+    # The pelvis: walks with the CoM (its lead over it small), below it, turning and listing.
+    pelvis_x = np.array([float(r['pelvis_x']) for r in rows])
+    com_x = np.array([float(r['com_x']) for r in rows])
+    assert np.abs(pelvis_x - com_x).max() < 0.05
+    assert all(float(r['pelvis_z']) < float(r['com_z']) for r in rows)
+    rotation = np.array([float(r['pelvis_rotation']) for r in rows[800:]])
+    assert 0.05 < rotation.max() < 0.15 and -0.15 < rotation.min() < -0.05
+    assert np.ptp([float(r['pelvis_list']) for r in rows[800:]]) > 0.02
     x = np.array([float(r['com_x']) for r in rows])
     vx = np.array([float(r['com_vx']) for r in rows])
     assert np.diff(x).min() >= -1e-9 and np.abs(np.diff(x)).max() < 1.3 / 200

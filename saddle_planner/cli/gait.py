@@ -15,14 +15,17 @@ from ..argparsing import DefaultsShown, OneLineParser
 from ..model import (feasible_speed_range, gait_feasibility, gait_parameters, GaitOptions,
                      InfeasibleGait, PlannerOptions, SubjectError, SubjectParameters)
 from ..model.gait import A_Y_LAWS, COM_HEIGHT_LAWS, READINGS
-from ..model.legs import DEFAULT_JOINT_NAMES, JOINT_ANGLES
+from ..model.legs import DEFAULT_JOINT_NAMES, JOINT_ANGLES, PELVIS_CENTRE
 from ..model.profiles import ProfileError, read_profile, run_profile
 from ..model.step import CHANNELS, PHASE_NAMES, SPEED
 from ..model.subject import PAPER_SUBJECT
 
 DEFAULT_SPEEDS = '0.6,1.0,1.4,1.8,2.2'
-#: Joint angle columns (rad) follow, named as the node's default joint names (legs.py).
-CSV_COLUMNS = ('t',) + CHANNELS[:SPEED] + ('phase', 'speed') + DEFAULT_JOINT_NAMES
+#: The pelvis centre (m) and the joint angles (rad) follow, named as the node's default joint
+#: names (legs.py): both legs', then the pelvis's tilt, list and rotation.
+PELVIS_COLUMNS = ('pelvis_x', 'pelvis_y', 'pelvis_z')
+CSV_COLUMNS = (('t',) + CHANNELS[:SPEED] + ('phase', 'speed') + PELVIS_COLUMNS
+               + DEFAULT_JOINT_NAMES)
 #: Most samples `gait generate` writes in one run (about 140 MB of arrays, 230 MB of CSV).
 MAX_SAMPLES = 1_000_000
 
@@ -184,6 +187,7 @@ def write_csv(path, times, values, phase):
             for t, row, code in zip(times.tolist(), values.tolist(), phase.tolist()):
                 stream.write(f'{t:.6f},' + ','.join(f'{v:.6f}' for v in row[:SPEED])
                              + f',{names[code]},{row[SPEED]:.6f},'
+                             + ','.join(f'{v:.6f}' for v in row[PELVIS_CENTRE]) + ','
                              + ','.join(f'{v:.6f}' for v in row[JOINT_ANGLES]) + '\n')
     except OSError as error:
         raise UsageError(f'--out: cannot write {path}: {error.strerror}') from None
