@@ -156,7 +156,7 @@ def test_plot_writes_pngs(tmp_path):
     paths = result.stdout.split()
     names = [p.rsplit('/', 1)[-1] for p in paths]
     assert names == ['com_planes.png', 'foot_trajectories.png', 'gait_phases.png',
-                     'joint_angles.png']
+                     'joint_angles.png', 'pelvis.png']
     for path in paths:
         data = open(path, 'rb').read()
         assert data[:8] == b'\x89PNG\r\n\x1a\n' and len(data) > 20000

@@ -9,7 +9,7 @@ import numpy as np  # noqa: E402
 
 from .human_likeness import measure_gait  # noqa: E402
 from ..model import gait_feasibility, gait_parameters  # noqa: E402
-from ..model.legs import JOINT_ANGLES, sample_joints  # noqa: E402
+from ..model.legs import JOINT_ANGLES, PELVIS_ANGLES, PELVIS_CENTRE, sample_joints  # noqa: E402
 from ..model.step import (  # noqa: E402
     COM_X, COM_Y, COM_Z, DOUBLE_SUPPORT, LEFT_PITCH, LEFT_SUPPORT, LEFT_X, LEFT_Z, STANDING)
 from ..model.stride import steady_steps  # noqa: E402
@@ -99,7 +99,33 @@ def plot_model(subject, speeds, options, out_dir):
                  xlabel='gait cycle from heel strike (%)', ylabel='deg')
     axes[0].legend(fontsize=8)
     written.append(save_figure(figure, out_dir, 'joint_angles.png'))
+    written.append(plot_pelvis(subject, speeds, options, cycles, colours, out_dir))
     return written
+
+
+#: The pelvis figure's panels: angle index in PELVIS_ANGLES and title.
+PELVIS_PANELS = ((0, 'Pelvis tilt (+ = anterior, about y)'),
+                 (1, 'Pelvis list (+ = left side up, about x)'),
+                 (2, 'Pelvis rotation (+ = right hip forward, about z)'))
+
+
+def plot_pelvis(subject, speeds, options, cycles, colours, out_dir):
+    """Draw the pelvis over the gait cycle per speed: its three angles, its height to the CoM."""
+    figure, axes = plt.subplots(1, 4, figsize=(17, 4.2))
+    for colour, speed in zip(colours, speeds):
+        cycle, values, _ = cycles[speed]
+        label, style = _label(subject, speed, options)
+        angles = np.degrees(values[:, JOINT_ANGLES][:, PELVIS_ANGLES])
+        for (index, _), axis in zip(PELVIS_PANELS, axes):
+            axis.plot(cycle, angles[:, index], style, color=colour, label=label)
+        axes[3].plot(cycle, values[:, PELVIS_CENTRE][:, 2] - values[:, COM_Z], style,
+                     color=colour, label=label)
+    for (_, title), axis in zip(PELVIS_PANELS, axes):
+        axis.set(title=title, xlabel='gait cycle from left heel strike (%)', ylabel='deg')
+    axes[3].set(title='Pelvis centre height minus CoM height',
+                xlabel='gait cycle from left heel strike (%)', ylabel='m')
+    axes[0].legend(fontsize=8)
+    return save_figure(figure, out_dir, 'pelvis.png')
 
 
 def _bars(axes, row, cycle, mask, colour):
