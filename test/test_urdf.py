@@ -18,12 +18,12 @@ yourdfpy = pytest.importorskip('yourdfpy')
 from saddle_planner.model import SubjectParameters  # noqa: E402
 from saddle_planner.model.legs import (  # noqa: E402
     DEFAULT_JOINT_NAMES, JOINT_ANGLES, JOINTS, leg_points, LegGeometry, LIMIT_KEYS,
-    pelvis_rotation)
+    PELVIS_CENTRE, PELVIS_JOINTS)
 from saddle_planner.model.profiles import run_profile  # noqa: E402
-from saddle_planner.model.step import COM_X, COM_Y, COM_Z  # noqa: E402
 
 AXES = {'hip_abduction': (1, 0, 0), 'hip_flexion': (0, -1, 0), 'knee_flexion': (0, 1, 0),
-        'ankle_dorsiflexion': (0, -1, 0)}
+        'ankle_dorsiflexion': (0, -1, 0), 'pelvis_tilt': (0, 1, 0), 'pelvis_list': (1, 0, 0),
+        'pelvis_rotation': (0, 0, 1)}
 
 
 def gait(*args):
@@ -39,7 +39,7 @@ def write(tmp_path, *args, name='legs.urdf'):
     return yourdfpy.URDF.load(str(path), build_scene_graph=True, load_meshes=False)
 
 
-def test_the_urdf_has_the_eight_joints_named_limited_and_signed_as_the_model(tmp_path):
+def test_the_urdf_has_the_eleven_joints_named_limited_and_signed_as_the_model(tmp_path):
     robot = write(tmp_path)
     assert robot.validate()
     assert robot.base_link == 'pelvis'
@@ -55,8 +55,14 @@ def test_the_urdf_has_the_eight_joints_named_limited_and_signed_as_the_model(tmp
             assert np.allclose(entry.axis, axis), (entry.name, entry.axis)
             assert entry.limit.lower == pytest.approx(getattr(subject, low), abs=1e-8)
             assert entry.limit.upper == pytest.approx(getattr(subject, high), abs=1e-8)
+    for name in PELVIS_JOINTS:
+        assert joints[name].type == 'revolute' and np.allclose(joints[name].axis, AXES[name])
+    # R_z(rotation) R_y(tilt) R_x(list): the chain from the base runs rotation, tilt, list.
+    assert [joints[n].parent for n in ('pelvis_rotation', 'pelvis_tilt', 'pelvis_list')] == [
+        'pelvis', joints['pelvis_rotation'].child, joints['pelvis_tilt'].child]
     geometry = LegGeometry.of(subject)
-    hip = joints['left_hip_abduction'].origin[:3, 3]
+    robot.update_cfg({name: 0.0 for name in DEFAULT_JOINT_NAMES})
+    hip = robot.get_transform('left_hip', 'pelvis')[:3, 3]
     assert hip == pytest.approx([0.0, geometry.hip_half_width, 0.0])
     assert joints['left_knee_flexion'].origin[2, 3] == pytest.approx(-geometry.thigh)
 
@@ -67,61 +73,54 @@ def planned_samples(subject, speed, count=40):
     return values[np.linspace(20, len(values) - 1, count).astype(int)]
 
 
-def worst_errors(robot, subject, rows, names=DEFAULT_JOINT_NAMES, with_rotation=False):
-    """Largest URDF-minus-model error (m) about each hip, about the pelvis, and of foot pitch."""
-    angles = rows[:, JOINT_ANGLES]
-    points = leg_points(subject, rows, angles)
-    geometry = LegGeometry.of(subject)
-    psi = pelvis_rotation(rows)
-    about_hip = about_pelvis = pitch_error = 0.0
-    for k, row in enumerate(rows):
-        configuration = dict(zip(names, angles[k]))
-        if with_rotation:
-            configuration['pelvis_rotation'] = psi[k]
-        robot.update_cfg(configuration)
-        # The pelvis frame: the midpoint of the hip joint centres, heading-aligned.
-        middle = np.array([row[COM_X], row[COM_Y], row[COM_Z] - geometry.hip_drop])
+def worst_errors(robot, subject, centre, angles, names=DEFAULT_JOINT_NAMES):
+    """Largest URDF-minus-model error (m) of hips, knees, ankles, feet, and of foot rotation."""
+    points = leg_points(subject, centre, angles)
+    position_error = rotation_error = 0.0
+    for k, pose in enumerate(angles):
+        robot.update_cfg(dict(zip(names, pose)))
         for side in ('left', 'right'):
-            hip = robot.get_transform(f'{side}_hip', 'pelvis')[:3, 3]
-            for link, point in (('shank', 'knee'), ('foot', 'ankle'), ('foot_cor', 'foot')):
+            for link, point in (('hip', 'hip'), ('shank', 'knee'), ('foot', 'ankle'),
+                                ('foot_cor', 'foot')):
                 frame = robot.get_transform(f'{side}_{link}', 'pelvis')
-                planned = points[f'{side}_{point}'][k]
-                about_hip = max(about_hip, np.abs((frame[:3, 3] - hip)
-                                                  - (planned - points[f'{side}_hip'][k])).max())
-                about_pelvis = max(about_pelvis, np.abs(frame[:3, 3] - (planned - middle)).max())
+                # The base link is the pelvis centre in the heading frame.
+                planned = points[f'{side}_{point}'][k] - centre[k]
+                position_error = max(position_error, np.abs(frame[:3, 3] - planned).max())
             rotation = robot.get_transform(f'{side}_foot_cor', 'pelvis')[:3, :3]
             pitch = points[f'{side}_pitch'][k]
             level = np.array([[math.cos(pitch), 0.0, math.sin(pitch)], [0.0, 1.0, 0.0],
                               [-math.sin(pitch), 0.0, math.cos(pitch)]])
-            pitch_error = max(pitch_error, np.abs(rotation - level).max())
-    return about_hip, about_pelvis, pitch_error, float(np.abs(psi).max())
+            rotation_error = max(rotation_error, np.abs(rotation - level).max())
+    return position_error, rotation_error
 
 
 @pytest.mark.parametrize('speed', [0.6, 1.3, 1.8])
 def test_urdf_forward_kinematics_puts_the_feet_where_the_planner_does(tmp_path, speed):
     subject = SubjectParameters()
     robot = write(tmp_path)
-    about_hip, about_pelvis, pitch_error, psi = worst_errors(
-        robot, subject, planned_samples(subject, speed))
-    assert about_hip < 1e-6                 # knees, ankles and feet about their hip: exact
-    assert pitch_error < 1e-6               # the foot frame is level in roll, pitched as planned
-    # About the pelvis only the hips' turn by the pelvic rotation is missing (not a joint).
-    half = LegGeometry.of(subject).hip_half_width
-    assert about_pelvis <= half * math.sin(psi) + 1e-6
-    assert psi > 0.01
+    rows = planned_samples(subject, speed)
+    angles = rows[:, JOINT_ANGLES]
+    assert np.ptp(angles[:, -1]) > 0.02 and np.ptp(angles[:, -2]) > 0.01   # turns and lists
+    position_error, rotation_error = worst_errors(robot, subject, rows[:, PELVIS_CENTRE], angles)
+    assert position_error < 1e-6            # hips, knees, ankles and feet: exact
+    assert rotation_error < 1e-6            # the foot frame is level in roll, pitched as planned
 
 
-def test_with_the_pelvis_rotation_joint_the_feet_are_exact_about_the_pelvis(tmp_path):
+def test_any_pelvis_pose_tilt_included_poses_the_urdf_as_the_model(tmp_path):
+    """Random joint angles with tilt, list and rotation of up to 0.3 rad (the model's FK)."""
     subject = SubjectParameters()
-    robot = write(tmp_path, '--pelvis-rotation')
-    assert 'pelvis_rotation' in robot.actuated_joint_names
-    about_hip, about_pelvis, pitch_error, _ = worst_errors(
-        robot, subject, planned_samples(subject, 1.3), with_rotation=True)
-    assert max(about_hip, about_pelvis, pitch_error) < 1e-6
+    robot = write(tmp_path)
+    rng = np.random.default_rng(18)
+    angles = rng.uniform(-0.3, 0.3, (60, len(DEFAULT_JOINT_NAMES)))
+    knees = [4 * leg + JOINTS.index('knee_flexion') for leg in range(2)]
+    angles[:, knees] = rng.uniform(0.0, 1.2, (60, 2))
+    centre = rng.uniform(-1.0, 1.0, (60, 3))
+    position_error, rotation_error = worst_errors(robot, subject, centre, angles)
+    assert position_error < 1e-6 and rotation_error < 1e-6
 
 
 def test_a_subject_file_and_joint_names_are_used(tmp_path):
-    names = [f'exo_{k}' for k in range(8)]
+    names = [f'exo_{k}' for k in range(11)]
     subject_file = REPO / 'config/subjects/tall_subject.yaml'
     robot = write(tmp_path, '--subject', subject_file, '--names', ','.join(names))
     assert sorted(robot.actuated_joint_names) == sorted(names)
@@ -129,16 +128,18 @@ def test_a_subject_file_and_joint_names_are_used(tmp_path):
     subject, _ = load_subject(str(subject_file))
     knee = {joint.name: joint for joint in robot.robot.joints}['exo_2']
     assert knee.origin[2, 3] == pytest.approx(-LegGeometry.of(subject).thigh)
-    about_hip, _, pitch_error, _ = worst_errors(robot, subject, planned_samples(subject, 1.2),
-                                                names=names)
-    assert about_hip < 1e-6 and pitch_error < 1e-6
+    rows = planned_samples(subject, 1.2)
+    errors = worst_errors(robot, subject, rows[:, PELVIS_CENTRE], rows[:, JOINT_ANGLES], names)
+    assert max(errors) < 1e-6
 
 
 @pytest.mark.parametrize('args, message', [
     (['--out', 'legs.xml'], 'ending in .urdf'),
-    (['--out', 'legs.urdf', '--names', 'a,b,c'], '3 names; allowed: 8'),
-    (['--out', 'legs.urdf', '--names', 'a,a,b,c,d,e,f,g'], 'given twice'),
-    (['--out', 'legs.urdf', '--names', 'a,b,c,d,e,f,g,bad name'], "'bad name'"),
+    (['--out', 'legs.urdf', '--names', 'a,b,c'], '3 names; allowed: 11'),
+    (['--out', 'legs.urdf', '--names', 'a,b,c,d,e,f,g,h'], '8 names; allowed: 11'),
+    (['--out', 'legs.urdf', '--names', 'a,a,b,c,d,e,f,g,h,i,j'], 'given twice'),
+    (['--out', 'legs.urdf', '--names', 'a,b,c,d,e,f,g,h,i,j,bad name'], "'bad name'"),
+    (['--out', 'legs.urdf', '--names', 'a,b,c,d,e,f,g,h,i,j,pelvis_body'], 'pelvis_body: the'),
     (['--out', 'no_such_dir/legs.urdf'], 'cannot write'),
 ])
 def test_bad_arguments_are_one_line_and_exit_2(tmp_path, args, message):

@@ -464,10 +464,9 @@ def command_urdf(args):
     from ..analysis.urdf import parse_names, write_urdf
     names = parse_names(args.names)
     subject = load_subject(args.subject, args.readings)
-    write_urdf(subject, args.out, names, args.pelvis_rotation)
+    write_urdf(subject, args.out, names)
     print(f'wrote {args.out}: the legs of {subject.name} (h = {subject.body_height:g} m), '
-          f'joints {", ".join(names)}'
-          + (', and pelvis_rotation' if args.pelvis_rotation else ''))
+          f'joints {", ".join(names)}')
     return 0
 
 
@@ -615,18 +614,17 @@ def build_parser():
     robot = commands.add_parser(
         'urdf', help="a URDF of the subject's legs, joints named as joint_setpoints",
         description="Write a URDF of the subject's leg model (docs/model.md section 6): base "
-                    'link pelvis (level, heading-aligned, at the midpoint of the hip joint '
-                    'centres), revolute hip abduction, hip flexion, knee flexion and ankle '
-                    'dorsiflexion per leg with the signs and the range-of-motion limits of the '
-                    'subject, and passive mimic joints that keep the foot level in roll as the '
-                    'model does, so that joint_setpoints pose it as the planner does.',
+                    'link pelvis (at the pelvis centre, heading-aligned), revolute '
+                    'pelvis_rotation, pelvis_tilt and pelvis_list joints (R_z R_y R_x), revolute '
+                    'hip abduction, hip flexion, knee flexion and ankle dorsiflexion per leg '
+                    'with the signs and the range-of-motion limits of the subject, and passive '
+                    'mimic joints that hang the legs in the heading frame and keep the foot '
+                    'level in roll as the model does, so that joint_setpoints pose it as the '
+                    'planner does.',
         formatter_class=DefaultsShown)
     robot.add_argument('--names', metavar='NAME,...',
-                       help='the 8 joint names, as joints.names (default: '
+                       help='the 11 joint names, as joints.names (default: '
                             + ','.join(DEFAULT_JOINT_NAMES[:2]) + ',...)')
-    robot.add_argument('--pelvis-rotation', action='store_true',
-                       help='add an actuated pelvis_rotation joint (not in joint_setpoints) '
-                            "that turns the hips as the model's pelvic rotation does")
     robot.add_argument('--out', required=True, metavar='FILE.urdf', help='the URDF to write')
     common(robot)
     robot.set_defaults(run=command_urdf)
