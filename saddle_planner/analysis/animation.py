@@ -2,11 +2,13 @@
 `gait animate`: the planned walk (or a logged session's setpoints) as a stick-figure animation.
 
 So that a clinician can look rather than read: a sagittal view (from the left) and a frontal view
-(from behind: the left leg on the left) of the pelvis (the two hip joint centres, turned by the
-model's pelvic rotation), thighs, shanks, feet (heel to metatarsus) and the CoM, beside the
+(from behind: the left leg on the left) of the pelvis (a segment between the two hip joint
+centres, so its list shows from behind and its tilt and rotation from the side), thighs,
+shanks, feet (heel to metatarsus) and the CoM, beside the
 current hip, knee and ankle angles of both legs against the gait-lab bands over the gait cycle,
 with a cursor moving along the cycle. Legs are drawn by the model's forward kinematics
-(legs.leg_points) from the joint angles, so a session shows what its joint_setpoints asked for.
+(legs.leg_points) from the pelvis centre and the joint angles, so a session shows what its
+pelvis_setpoint and joint_setpoints asked for.
 
 GIF through matplotlib's Pillow writer; MP4 through matplotlib's ffmpeg writer with an ffmpeg on
 PATH or the optional imageio-ffmpeg package. Work is bounded: at most MAX_FRAMES frames.
@@ -20,7 +22,9 @@ import shutil
 import numpy as np
 
 from .plots import plt
-from ..model.legs import ANKLE_DORSIFLEXION, HIP_FLEXION, KNEE_FLEXION, leg_points
+from ..model.frames import quaternion_pelvis
+from ..model.legs import (ANGLE_COUNT, ANKLE_DORSIFLEXION, HIP_FLEXION, JOINT_ANGLES,
+                          KNEE_FLEXION, leg_points, LegGeometry, PELVIS_CENTRE, pelvis_rotation)
 from ..model.step import (COM_VX, COM_X, COM_Y, COM_Z, CYCLE, foot_contacts, PHASE_NAMES,
                           SPEED)
 
@@ -48,10 +52,11 @@ class Walk:
 
     times: np.ndarray       # s from the first sample
     values: np.ndarray      # rows in step.CHANNELS order (at least through CYCLE)
-    angles: np.ndarray      # (n, 8) joint angles, legs.JOINTS order, left then right
+    angles: np.ndarray      # (n, 11) joint angles: legs.JOINTS left, right, PELVIS_JOINTS
     phase: np.ndarray       # (n,) phase codes
     subject: object
     title: str
+    centre: np.ndarray      # (n, 3) pelvis centres
 
 
 def frame_count(duration, fps):
@@ -92,10 +97,10 @@ def ffmpeg_path():
 
 def planned_walk(subject, profile, duration, options, title):
     """Plan a walk from standing with the (t, speed) profile, as `gait generate` does."""
-    from ..model.legs import JOINT_ANGLES
     from ..model.profiles import run_profile
     times, values, phase, _, _ = run_profile(subject, profile, DATA_RATE, duration, options)
-    return Walk(times, values, values[:, JOINT_ANGLES], phase, subject, title)
+    return Walk(times, values, values[:, JOINT_ANGLES], phase, subject, title,
+                values[:, PELVIS_CENTRE])
 
 
 def heel_strikes(down):
@@ -166,7 +171,7 @@ def animate(walk, out, fps=20.0, norms=None, frame_png=None, progress=None):
     frames = frame_count(duration, fps)
     norms = norms or load_norms()
     subject = walk.subject
-    points = leg_points(subject, walk.values, walk.angles)
+    points = leg_points(subject, walk.centre, walk.angles)
     d = subject.foot_cor_distance
     feet = {side: _foot_line(points, side, d) for side in ('left', 'right')}
     com = walk.values[:, [COM_X, COM_Y, COM_Z]]
@@ -340,8 +345,10 @@ def session_walk(bag_path, subject=None):
     Read a logged session's setpoints as a Walk: com_setpoint, joint_setpoints, cycle, phase.
 
     The subject is the one the session recorded (its parameters in the bag), unless given.
-    Legs are drawn from the logged joint angles; the CoM's forward speed (for the pelvic
-    rotation) is the logged CoM's, differenced.
+    Legs are drawn from the logged pelvis_setpoint (its centre, and its quaternion as tilt, list
+    and rotation) and the legs' logged joint angles. A session logged before the pelvis had
+    its own pose (no pelvis_setpoint, 8 joints) is drawn as that model was: the pelvis level,
+    hip_drop below the CoM, turned by legs.pelvis_rotation of the CoM's differenced speed.
     """
     import json
     from .. import session
@@ -351,7 +358,7 @@ def session_walk(bag_path, subject=None):
     refuse_damaged(bag, 'animate --bag')
     wanted = (session.COM_SETPOINT, session.JOINT_SETPOINTS, session.GAIT_CYCLE,
               session.GAIT_PHASE)
-    topics = typed_topics(bag, wanted)
+    topics = typed_topics(bag, wanted + (session.PELVIS_SETPOINT,))
     present = {spec for spec, _ in topics.values()}
     missing = [spec.last_name for spec in wanted if spec not in present]
     if missing:
@@ -366,7 +373,7 @@ def session_walk(bag_path, subject=None):
         except (KeyError, ValueError, TypeError):
             from ..model import SubjectParameters
             subject = SubjectParameters()
-    series = {spec: ([], []) for spec in wanted}
+    series = {spec: ([], []) for spec in wanted + (session.PELVIS_SETPOINT,)}
     for topic, _, data, log_time, _ in bag.messages(set(topics)):
         spec, kind = topics[topic]
         message = decode(data, kind, topic, log_time)
@@ -374,6 +381,9 @@ def session_walk(bag_path, subject=None):
         if spec is session.COM_SETPOINT:
             p = message.pose.position
             values.append((p.x, p.y, p.z))
+        elif spec is session.PELVIS_SETPOINT:
+            p, q = message.pose.position, message.pose.orientation
+            values.append((p.x, p.y, p.z) + quaternion_pelvis(q.x, q.y, q.z, q.w))
         elif spec is session.JOINT_SETPOINTS:
             if len(message.position) < 8:
                 raise BagReadError(f'{topic} at log time {log_time} ns: '
@@ -396,10 +406,20 @@ def session_walk(bag_path, subject=None):
         values[:, COM_VX] = np.gradient(com[:, 0], t)
     joint_t = (np.array(series[session.JOINT_SETPOINTS][0]) - start) * 1e-9
     joints = np.array(series[session.JOINT_SETPOINTS][1])
-    angles = np.column_stack([np.interp(t, joint_t, joints[:, k]) for k in range(8)])
+    angles = np.zeros((t.size, ANGLE_COUNT))
+    angles[:, :8] = np.column_stack([np.interp(t, joint_t, joints[:, k]) for k in range(8)])
     cycle_t = (np.array(series[session.GAIT_CYCLE][0]) - start) * 1e-9
     cycle = np.unwrap(np.array(series[session.GAIT_CYCLE][1]), period=1.0)
     values[:, CYCLE] = np.mod(np.interp(t, cycle_t, cycle), 1.0)
+    pelvis_t, pelvis = series[session.PELVIS_SETPOINT]
+    if pelvis_t:
+        pelvis_t, pelvis = (np.array(pelvis_t) - start) * 1e-9, np.array(pelvis)
+        pelvis[:, 3:] = np.unwrap(pelvis[:, 3:], axis=0)     # interpolate no jump at +-pi
+        pose = np.column_stack([np.interp(t, pelvis_t, pelvis[:, k]) for k in range(6)])
+        centre, angles[:, 8:] = pose[:, :3], pose[:, 3:]
+    else:                                   # logged before the pelvis had its own pose
+        centre = com - [0.0, 0.0, LegGeometry.of(subject).hip_drop]
+        angles[:, 10] = pelvis_rotation(values)
     phase = np.zeros(t.size, dtype=np.int8)
     phase_t, codes = series[session.GAIT_PHASE]
     if phase_t:
@@ -411,11 +431,11 @@ def session_walk(bag_path, subject=None):
     values[:, SPEED] = np.convolve(values[:, COM_VX], kernel, mode='same')
     name = os.path.basename(os.path.normpath(str(bag_path)))
     return Walk(t, values, angles, phase.astype(np.int8), subject,
-                f'{name}: subject {subject.name}')
+                f'{name}: subject {subject.name}', centre)
 
 
 def clip_walk(walk, duration):
     """Return the first `duration` s of a walk."""
     keep = walk.times - walk.times[0] <= duration + 1e-9
     return Walk(walk.times[keep], walk.values[keep], walk.angles[keep], walk.phase[keep],
-                walk.subject, walk.title)
+                walk.subject, walk.title, walk.centre[keep])
