@@ -61,7 +61,7 @@ def test_the_urdf_has_the_eleven_joints_named_limited_and_signed_as_the_model(tm
     assert [joints[n].parent for n in ('pelvis_rotation', 'pelvis_tilt', 'pelvis_list')] == [
         'pelvis', joints['pelvis_rotation'].child, joints['pelvis_tilt'].child]
     geometry = LegGeometry.of(subject)
-    robot.update_cfg({name: 0.0 for name in DEFAULT_JOINT_NAMES})
+    robot.update_cfg(dict.fromkeys(DEFAULT_JOINT_NAMES, 0.0))
     hip = robot.get_transform('left_hip', 'pelvis')[:3, 3]
     assert hip == pytest.approx([0.0, geometry.hip_half_width, 0.0])
     assert joints['left_knee_flexion'].origin[2, 3] == pytest.approx(-geometry.thigh)

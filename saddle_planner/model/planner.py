@@ -166,7 +166,7 @@ class PlannedStep:
 
 
 def _x_columns(joints):
-    """The forward positions of a row, which a step's grid holds relative to its support foot."""
+    """Return the forward positions of a row (a step grid holds them from its support foot)."""
     return (COM_X, LEFT_X, RIGHT_X) + ((PELVIS_CENTRE.start,) if joints else ())
 
 
