@@ -15,14 +15,17 @@ from ..argparsing import DefaultsShown, OneLineParser
 from ..model import (feasible_speed_range, gait_feasibility, gait_parameters, GaitOptions,
                      InfeasibleGait, PlannerOptions, SubjectError, SubjectParameters)
 from ..model.gait import A_Y_LAWS, COM_HEIGHT_LAWS, READINGS
-from ..model.legs import DEFAULT_JOINT_NAMES, JOINT_ANGLES
+from ..model.legs import DEFAULT_JOINT_NAMES, JOINT_ANGLES, PELVIS_CENTRE
 from ..model.profiles import ProfileError, read_profile, run_profile
 from ..model.step import CHANNELS, PHASE_NAMES, SPEED
 from ..model.subject import PAPER_SUBJECT
 
 DEFAULT_SPEEDS = '0.6,1.0,1.4,1.8,2.2'
-#: Joint angle columns (rad) follow, named as the node's default joint names (legs.py).
-CSV_COLUMNS = ('t',) + CHANNELS[:SPEED] + ('phase', 'speed') + DEFAULT_JOINT_NAMES
+#: The pelvis centre (m) and the joint angles (rad) follow, named as the node's default joint
+#: names (legs.py): both legs', then the pelvis's tilt, list and rotation.
+PELVIS_COLUMNS = ('pelvis_x', 'pelvis_y', 'pelvis_z')
+CSV_COLUMNS = (('t',) + CHANNELS[:SPEED] + ('phase', 'speed') + PELVIS_COLUMNS
+               + DEFAULT_JOINT_NAMES)
 #: Most samples `gait generate` writes in one run (about 140 MB of arrays, 230 MB of CSV).
 MAX_SAMPLES = 1_000_000
 
@@ -184,6 +187,7 @@ def write_csv(path, times, values, phase):
             for t, row, code in zip(times.tolist(), values.tolist(), phase.tolist()):
                 stream.write(f'{t:.6f},' + ','.join(f'{v:.6f}' for v in row[:SPEED])
                              + f',{names[code]},{row[SPEED]:.6f},'
+                             + ','.join(f'{v:.6f}' for v in row[PELVIS_CENTRE]) + ','
                              + ','.join(f'{v:.6f}' for v in row[JOINT_ANGLES]) + '\n')
     except OSError as error:
         raise UsageError(f'--out: cannot write {path}: {error.strerror}') from None
@@ -401,8 +405,11 @@ def command_replan(args):
     from ..analysis.replan import replan
     worst = replan(args.bag)
     for name, entry in worst.items():
-        pitch = (f', pitch {entry["pitch_rad"]:.3g} rad'
-                 if name != session.COM_SETPOINT.last_name else '')
+        if 'angles_rad' in entry:                       # the pelvis
+            pitch = f', tilt/list/rotation {entry["angles_rad"]:.3g} rad'
+        else:
+            pitch = (f', pitch {entry["pitch_rad"]:.3g} rad'
+                     if name != session.COM_SETPOINT.last_name else '')
         print(f'{name}: {entry["count"]} setpoints, largest deviation '
               f'{entry["position_m"]:.3g} m{pitch}')
     return 0
@@ -457,10 +464,9 @@ def command_urdf(args):
     from ..analysis.urdf import parse_names, write_urdf
     names = parse_names(args.names)
     subject = load_subject(args.subject, args.readings)
-    write_urdf(subject, args.out, names, args.pelvis_rotation)
+    write_urdf(subject, args.out, names)
     print(f'wrote {args.out}: the legs of {subject.name} (h = {subject.body_height:g} m), '
-          f'joints {", ".join(names)}'
-          + (', and pelvis_rotation' if args.pelvis_rotation else ''))
+          f'joints {", ".join(names)}')
     return 0
 
 
@@ -608,18 +614,17 @@ def build_parser():
     robot = commands.add_parser(
         'urdf', help="a URDF of the subject's legs, joints named as joint_setpoints",
         description="Write a URDF of the subject's leg model (docs/model.md section 6): base "
-                    'link pelvis (level, heading-aligned, at the midpoint of the hip joint '
-                    'centres), revolute hip abduction, hip flexion, knee flexion and ankle '
-                    'dorsiflexion per leg with the signs and the range-of-motion limits of the '
-                    'subject, and passive mimic joints that keep the foot level in roll as the '
-                    'model does, so that joint_setpoints pose it as the planner does.',
+                    'link pelvis (at the pelvis centre, heading-aligned), revolute '
+                    'pelvis_rotation, pelvis_tilt and pelvis_list joints (R_z R_y R_x), revolute '
+                    'hip abduction, hip flexion, knee flexion and ankle dorsiflexion per leg '
+                    'with the signs and the range-of-motion limits of the subject, and passive '
+                    'mimic joints that hang the legs in the heading frame and keep the foot '
+                    'level in roll as the model does, so that joint_setpoints pose it as the '
+                    'planner does.',
         formatter_class=DefaultsShown)
     robot.add_argument('--names', metavar='NAME,...',
-                       help='the 8 joint names, as joints.names (default: '
+                       help='the 11 joint names, as joints.names (default: '
                             + ','.join(DEFAULT_JOINT_NAMES[:2]) + ',...)')
-    robot.add_argument('--pelvis-rotation', action='store_true',
-                       help='add an actuated pelvis_rotation joint (not in joint_setpoints) '
-                            "that turns the hips as the model's pelvic rotation does")
     robot.add_argument('--out', required=True, metavar='FILE.urdf', help='the URDF to write')
     common(robot)
     robot.set_defaults(run=command_urdf)
