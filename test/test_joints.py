@@ -18,9 +18,8 @@ from saddle_planner.model.legs import (ANKLE_DORSIFLEXION, DEFAULT_JOINT_NAMES, 
                                        PELVIS_SLACK_RATIO, ROW_WITH_JOINTS, sample_joints,
                                        STANDING_EVENTS)
 from saddle_planner.model.profiles import run_profile
-from saddle_planner.model.step import (COM_X, COM_Y, COM_Z, LEFT_PITCH, LEFT_X, RIGHT_PITCH,
-                                       RIGHT_X)
-from saddle_planner.model.step import CHANNELS
+from saddle_planner.model.step import (CHANNELS, COM_X, COM_Y, COM_Z, LEFT_PITCH, LEFT_X,
+                                       RIGHT_PITCH, RIGHT_X)
 from saddle_planner.model.stride import steady_steps
 from saddle_planner.parameter_file import load_subject_file
 from sensor_msgs.msg import JointState
@@ -272,3 +271,8 @@ def test_the_session_bag_holds_the_joint_topics(tmp_path):
 def test_default_joint_names_match_the_issue():
     assert DEFAULT_JOINT_NAMES[:4] == ('left_hip_flexion', 'left_hip_abduction',
                                        'left_knee_flexion', 'left_ankle_dorsiflexion')
+
+
+def test_the_reference_gait_is_what_the_norms_give(repo):
+    from saddle_planner.analysis.reference_gait import module_text
+    assert (repo / 'saddle_planner/model/reference_gait.py').read_text() == module_text()

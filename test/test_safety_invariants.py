@@ -65,7 +65,7 @@ def test_random_commands_never_walk_faster_step_longer_or_leave_a_joint_range():
         for tick in np.arange(t, t + dt, 1.0 / SAMPLE_RATE):
             row, _ = planner.sample(float(tick))
             samples += 1
-            angles = row[JOINT_ANGLES]
+            angles = row[JOINT_ANGLES][:len(lows)]          # the legs' 8 (then the pelvis)
             assert np.all(angles >= lows - 1e-6) and np.all(angles <= highs + 1e-6), (tick, row)
             step = getattr(planner.current, 'step', None)
             if step is None:

@@ -14,8 +14,8 @@ import math
 import numpy as np
 
 from . import reference_gait
-from .step import (CHANNELS, COM_VX, COM_X, COM_Y, COM_Z, CYCLE, LEFT_PITCH, LEFT_X, LEFT_Y,
-                   LEFT_Z, RIGHT_PITCH, RIGHT_X, RIGHT_Y, RIGHT_Z, hermite, smootherstep)
+from .step import (CHANNELS, COM_VX, COM_X, COM_Y, COM_Z, CYCLE, hermite, LEFT_PITCH, LEFT_X,
+                   LEFT_Y, LEFT_Z, RIGHT_PITCH, RIGHT_X, RIGHT_Y, RIGHT_Z, smootherstep)
 
 #: Joint order of every joint array here and of the node's messages (names: a parameter).
 JOINTS = ('hip_flexion', 'hip_abduction', 'knee_flexion', 'ankle_dorsiflexion')
@@ -157,7 +157,7 @@ def _speed_blend(vx):
 
 
 def _catmull_rom(curves):
-    """Samples and central-difference slopes (deg per sample) of periodic reference curves."""
+    """Return the samples and central-difference slopes (deg per sample) of periodic curves."""
     samples = np.asarray(curves, dtype=float)[:, :-1]   # the last sample repeats the first
     return samples, (np.roll(samples, -1, axis=1) - np.roll(samples, 1, axis=1)) / 2.0
 
@@ -168,7 +168,7 @@ _KNEE, _TILT, _LIST = (_catmull_rom(c) for c in (reference_gait.KNEE, reference_
 
 def _reference_curve(curve, blend, percent):
     """
-    A reference curve (deg -> rad) at `percent`, blended between the groups by speed.
+    Return a reference curve (deg -> rad) at `percent`, blended between groups by speed.
 
     Catmull-Rom between the 2 % samples (periodic central-difference slopes, cubic Hermite
     pieces): C1, so that the joints' rates are continuous.
@@ -187,7 +187,7 @@ def _reference_curve(curve, blend, percent):
 
 def _solve_weight(percent, stance):
     """
-    The pelvis solve's weight of a leg at reference `percent` (see SWING_WEIGHT).
+    Return the pelvis solve's weight of a leg at reference `percent` (see SWING_WEIGHT).
 
     1 from heel strike to the opposite heel strike (50 %), easing to SWING_WEIGHT at toe-off as
     the leg unloads, rising back to 1 over the last LANDING_SPAN % before heel strike.
@@ -214,7 +214,7 @@ def _leg_length(geometry, knee):
 
 def pelvis_pose(subject, values, events, geometry=None):
     """
-    The pelvis of planner rows: centre (n, 3) and (tilt, list, rotation) (n, 3), rad.
+    Solve the pelvis of planner rows: centre (n, 3) and (tilt, list, rotation) (n, 3), rad.
 
     Solved per sample (docs/model.md, section 6): the hip heights and the pelvis's lead over
     the CoM that bring each leg's knee nearest the reference gait's (weighted by
@@ -407,7 +407,7 @@ STANDING_EVENTS = (0.5, 0.75, 0.0)
 
 def step_events(step, tau):
     """
-    The events (pelvis_pose) of a planned step at times `tau`: its timing and walking share.
+    Return the events (pelvis_pose) of a step at times `tau`: its timing and walking share.
 
     The share eases in over a start step and out over a stop step (smootherstep of tau / T,
     C2 at both ends), so that the pelvis leaves and reaches its standing pose at a walk.

@@ -99,16 +99,17 @@ class PlannedStep:
 
     The grid is planned relative to the support foot and cached: at constant speed every step is
     the one before it moved forward, so after the first two steps planning is a cache hit plus a
-    shift of the x channels. A step longer than MAX_GRID_SAMPLES samples at `sample_rate` (slow
-    walking: 1.4 s a step at 0.2 m/s, 3.6 s for a start at 0.1 m/s) is gridded more coarsely,
-    so that planning costs the same at any speed; its motions are slow in proportion: the
-    interpolated positions stay within 0.05 mm of the exact ones (33 um measured on the
-    coarsest, a start at 0.1 m/s at 225 Hz; 14 um for a 1 kHz step at 1.1 m/s; tested).
+    shift of the x channels. A step longer than MAX_GRID_SAMPLES samples at `sample_rate` (only
+    a start at 0.1 m/s, 3.6 s, at 1 kHz) is gridded more coarsely, so that planning cost stays
+    bounded; the interpolated positions stay within 0.05 mm of the exact ones (tested). The
+    cap is 2 s at 1 kHz because the legs' late-swing knee extension is as quick at 0.1 m/s as
+    at speed: on a coarser grid the interpolated joint angles and rates disagree (0.15 rad/s
+    at 444 Hz, against 0.1 allowed).
     """
 
     _grids = OrderedDict()
     _grid_cache_size = 64
-    MAX_GRID_SAMPLES = 800
+    MAX_GRID_SAMPLES = 2000
 
     def __init__(self, step: Step, sample_rate: float, joints: bool = False):
         self.step = step

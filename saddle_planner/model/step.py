@@ -38,6 +38,9 @@ PUSH_OFF_RATE = 2.0
 MID_SWING_PITCH = 0.40
 #: Pitch rate when the feet pass, in (toe-off + heel-strike pitch) per swing time (downward).
 MID_SWING_PITCH_RATE = 2.2
+#: Share of a stride from heel strike to foot flat, at least (the bundled gait-lab pitch
+#: curves are within 2 deg of flat at 12 %, comfortable and fast alike).
+FOOT_FLAT = 0.12
 #: Share of the first swing half at which the heel-height target is checked (9 points).
 _HEEL_CHECK = np.linspace(0.1, 0.5, 9)
 
@@ -204,6 +207,10 @@ class Step:
         self.settle_time = (min(self.toe_off_time + swing,
                                 self.duration - 0.1 * (self.duration - self.toe_off_time))
                             if self.kind == 'stop' else self.duration)
+        # The landing foot rolls flat by toe-off, or FOOT_FLAT of a stride after its heel
+        # strike if that is later (people: about 12 % at any speed; the bundled norms).
+        self.foot_flat_time = min(self.duration, max(
+            self.toe_off_time, self.heel_strike_time + FOOT_FLAT * 2.0 * self.duration))
         self._landing_swing = self._lifting_swing = None
         self._landing_pitch = self._landing_heel = self._lifting_pitch = None
         self._lifting_lift = 0.0
@@ -424,13 +431,15 @@ class Step:
             pitch = hermite(s, *self._landing_pitch)
             other[2, swing] = hermite(s, *self._landing_heel) - d * np.sin(pitch)
             other[3, swing] = pitch
-        rock = slice(i_hs, i_to)
-        toe_up = self.heel_strike_angle * (1.0 - smootherstep((tau[rock] - t_hs) / (t_to - t_hs)))
+        i_flat = np.searchsorted(tau, self.foot_flat_time)
+        rock = slice(i_hs, i_flat)
+        toe_up = self.heel_strike_angle * (1.0 - smootherstep(
+            (tau[rock] - t_hs) / (self.foot_flat_time - t_hs)))
         other[0, rock] = self.landing_x - d + d * np.cos(toe_up)
         other[2, rock] = d * np.sin(toe_up)
         other[3, rock] = -toe_up
-        other[0, i_to:] = self.landing_x
-        other[2:, i_to:] = 0.0
+        other[0, i_flat:] = self.landing_x
+        other[2:, i_flat:] = 0.0
         other[1, i_hs:] = self.landing_y
 
         side = start.support_side

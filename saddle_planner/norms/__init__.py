@@ -171,6 +171,11 @@ def _gait_lab_groups(document, path):
     return sorted(groups.items(), key=lambda item: item[1]['speed'])
 
 
+def load_gait_lab_groups(path=GAIT_LAB):
+    """Return the gait-lab groups of `path` by name (checked as load_norms does)."""
+    return dict(_gait_lab_groups(_read(path), path))
+
+
 def parse_norms(published, gait_lab, published_path='published.yaml',
                 gait_lab_path='gait_lab.yaml'):
     """Validate the two documents and build Norms (NormsError names the field on failure)."""
