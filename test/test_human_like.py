@@ -198,3 +198,56 @@ def test_infeasible_speed_rows_say_no_gait():
     rows = compare(SubjectParameters(), [2.3])
     assert rows and all(r['planner'] is None and r['in_band'] is None for r in rows)
     assert math.isclose(rows[0]['speed'], 2.3)
+
+
+# ---- the joints against the gait lab (issue 18) --------------------------------------------
+
+JOINT_SPEEDS = [0.7, 1.3, 1.6]
+
+
+def nearest_band_share(measured, key):
+    """Share (%) of the planned curve inside the band of the gait-lab group nearest in speed."""
+    curve = NORMS.curves[key]
+    group = min(curve.groups, key=lambda g: abs(g.speed - measured.speed))
+    gx, _, low, high = curve.scaled(group, 1.71)
+    x, planned = measured.curves[key]
+    inside = (planned >= np.interp(x, gx, low)) & (planned <= np.interp(x, gx, high))
+    return float(np.mean(inside) * 100.0)
+
+
+@pytest.mark.parametrize('speed', JOINT_SPEEDS)
+def test_the_knee_and_hip_have_every_human_feature(subject, speed):
+    gait = measure_gait(subject, speed)
+    x, knee = gait.curves['knee_curve']
+    _, hip = gait.curves['hip_curve']
+    stance = gait.scalars['stance_pct']
+    assert 0.0 <= knee[0] <= 6.0                        # nearly straight at heel strike
+    assert 10.0 <= knee[x <= 25.0].max() <= 20.0        # the loading-response peak
+    assert knee[(x >= 25.0) & (x <= 50.0)].min() <= 10.0   # nearly straight in late stance
+    assert 55.0 <= knee[x >= stance].max() <= 70.0      # the swing peak
+    # Extension in late stance: people about -10 to -15 deg at 1.2-1.7 m/s, less when slower
+    # (the gait-lab band's upper edge, -4.7 deg).
+    assert hip[(x >= 30.0) & (x <= 70.0)].min() <= (-10.0 if speed >= 1.3 else -4.7)
+    assert 18.0 <= hip.max() <= 32.0                    # flexion about heel strike
+
+
+@pytest.mark.parametrize('speed', JOINT_SPEEDS)
+def test_the_knee_curve_lies_in_the_gait_lab_band(subject, speed):
+    assert nearest_band_share(measure_gait(subject, speed), 'knee_curve') >= 80.0
+
+
+#: Curves still outside the gait-lab band over more than 20 % of the cycle (docs/model.md,
+#: section 6): the ankle everywhere (dorsiflexion in late stance, plantarflexion in early
+#: swing), the hip at 1.6 m/s (too little flexion late in swing).
+CURVE_SHORTFALLS = [('ankle_curve', 0.7), ('ankle_curve', 1.3), ('ankle_curve', 1.6),
+                    ('hip_curve', 1.6)]
+
+
+@pytest.mark.parametrize('key, speed', [(k, v) for k in ('hip_curve', 'ankle_curve')
+                                        for v in JOINT_SPEEDS])
+def test_the_hip_and_ankle_curves_against_the_gait_lab_band(subject, key, speed):
+    share = nearest_band_share(measure_gait(subject, speed), key)
+    if (key, speed) in CURVE_SHORTFALLS:
+        assert share < 80.0, 'a shortfall is fixed: move it out of CURVE_SHORTFALLS and the docs'
+    else:
+        assert share >= 80.0
