@@ -85,7 +85,7 @@ LANDING_SPAN = 12.0
 LIST_WEIGHT = 1.0
 #: Least knee flexion (rad) the solve leaves a leg: it never asks for a locked knee; and the
 #: softness (m) of the smooth minimum that keeps a hip within that reach.
-KNEE_MIN_SOLVED = math.radians(1.0)
+KNEE_MIN_SOLVED = math.radians(3.0)
 REACH_SOFTNESS = 0.002
 #: Reference % per unit step phase at a step's ends (a step is half a cycle).
 STEP_RATE = 50.0

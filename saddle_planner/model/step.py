@@ -31,7 +31,7 @@ CHANNELS = ('com_x', 'com_y', 'com_z', 'com_vx', 'com_vy', 'com_vz',
 # path"): shape constants measured from the foot marker curves of the bundled gait-lab trials
 # (saddle_planner/norms, source schreiber2019; scripts/gait_lab_norms.py prints them).
 #: Share of the support window (step start to toe-off) before the heel leaves the ground.
-HEEL_OFF = 0.5
+HEEL_OFF = 0.3
 #: Pitch rate at toe-off, in toe-off pitches per support window.
 PUSH_OFF_RATE = 2.0
 #: Pitch when the feet pass (mid-swing), as a share of the toe-off pitch.

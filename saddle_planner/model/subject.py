@@ -84,10 +84,8 @@ class SubjectParameters:
     hip_drop_ratio: float = 0.076
     #: Ranges of motion (rad), AAOS normal values (Greene & Heckman 1994): hip 30 deg extension
     #: to 120 deg flexion, 30 deg adduction to 45 deg abduction, knee 5 deg hyperextension to
-    #: 135 deg flexion, ankle 50 deg plantarflexion; dorsiflexion 35 deg, not AAOS's 20 (passive,
-    #: knee straight): loaded with the knee bent, as in stance, adults reach 35-45 deg
-    #: (weight-bearing lunge, Bennell et al. 1998, Aust J Physiother 44:175), and this leg
-    #: model's crouched stance asks 28-30 deg under human step lengths (docs/model.md, 6).
+    #: 135 deg flexion, ankle 50 deg plantarflexion to 20 deg dorsiflexion (the solved pelvis
+    #: asks at most 18 deg of dorsiflexion, docs/model.md section 6).
     hip_flexion_min: float = -0.523599
     hip_flexion_max: float = 2.094395
     hip_abduction_min: float = -0.523599
@@ -95,7 +93,7 @@ class SubjectParameters:
     knee_flexion_min: float = -0.087266
     knee_flexion_max: float = 2.356194
     ankle_dorsiflexion_min: float = -0.872665
-    ankle_dorsiflexion_max: float = 0.610865
+    ankle_dorsiflexion_max: float = 0.349066
 
     def __post_init__(self):
         _check_types(self)
