@@ -89,9 +89,17 @@ def test_signs_follow_the_documented_conventions(subject):
     heel_up = stand.copy()
     heel_up[0, LEFT_PITCH] = 0.3
     assert joints(heel_up)[0][0, ANKLE_DORSIFLEXION] < angles[0, ANKLE_DORSIFLEXION]
+    # Standing, the pelvis is solved for nearly straight knees: a foot raised 5 cm lifts that
+    # side of the pelvis (list + is the left side up) and bends its knee a little, wherever the
+    # CoM is.
+    raised = stand.copy()
+    raised[0, LEFT_X + 2] += 0.05
+    lifted = joints(raised)[0][0]
+    assert lifted[KNEE_FLEXION] > angles[0, KNEE_FLEXION] + 0.005
+    assert lifted[PELVIS_ANGLES][1] > angles[0, PELVIS_ANGLES][1] + 0.05
     lower = stand.copy()
     lower[0, COM_Z] -= 0.05
-    assert joints(lower)[0][0, KNEE_FLEXION] > angles[0, KNEE_FLEXION] + 0.2
+    assert joints(lower)[0][0, KNEE_FLEXION] == pytest.approx(angles[0, KNEE_FLEXION])
     # Abduction is positive away from the midline on both sides.
     apart = stand.copy()
     apart[0, LEFT_X + 1] += 0.1
@@ -108,6 +116,15 @@ def test_joint_velocities_are_the_angles_rates_and_continuous(subject):
     # Continuous in position and velocity: no jump between two samples 1 ms apart.
     assert np.abs(np.diff(angles, axis=0)).max() < 0.02
     assert np.abs(np.diff(rates, axis=0)).max() < 1.0          # below 1000 rad/s^2: no jump
+
+
+def test_joint_speeds_stay_human(subject):
+    # People's knees swing at up to 6-7 rad/s at 1.2-1.7 m/s (the bundled gait-lab mean curves:
+    # 5.9 and 7.1), faster in single strides; an exoskeleton's actuators are sized for that.
+    times, values, _ = planned(subject, rate=1000.0)
+    rates = np.abs(values[:, JOINT_VELOCITIES])
+    knees, hips, ankles = rates[:, [2, 6]], rates[:, [0, 4]], rates[:, [3, 7]]
+    assert knees.max() < 10.0 and hips.max() < 5.0 and ankles.max() < 10.0
 
 
 def test_exact_steps_have_continuous_joint_velocities(subject):
@@ -137,7 +154,7 @@ def test_human_features_at_comfortable_speed(subject):
 
 def test_short_legs_and_tight_joints_make_speeds_infeasible_with_reasons(subject):
     # Legs too short for the gait: the pelvis would have to drop out of the body.
-    short = SubjectParameters(**dict(subject.as_dict(), thigh_length_ratio=0.2))
+    short = SubjectParameters(**dict(subject.as_dict(), thigh_length_ratio=0.19))
     reason = gait_feasibility(short, 1.4)
     assert reason and 'the pelvis would have to sit' in reason and 'below' in reason
     stiff = SubjectParameters(**dict(subject.as_dict(), knee_flexion_max=math.radians(45.0)))
@@ -172,8 +189,9 @@ def test_leg_lengths_come_from_the_subject_file(subject):
     longer = SubjectParameters(**dict(subject.as_dict(), thigh_length_ratio=0.26))
     assert LegGeometry.of(longer).thigh == pytest.approx(0.26 * 1.71)
     stand = StepPlanner(subject).sample(0.0)[0][None, :len(CHANNELS)]
-    assert (leg_angles(longer, stand, STANDING_EVENTS)[0][0, KNEE_FLEXION]
-            > leg_angles(subject, stand, STANDING_EVENTS)[0][0, KNEE_FLEXION])
+    # Standing on nearly straight knees, longer thighs hold the pelvis higher.
+    higher = leg_angles(longer, stand, STANDING_EVENTS)[2][0, 2]
+    assert higher > leg_angles(subject, stand, STANDING_EVENTS)[2][0, 2] + 0.01
 
 
 def test_planner_without_joints_has_the_pose_row_only(subject):

@@ -38,5 +38,5 @@ saddle_planner:
       hip_abduction_max: 0.785398
       knee_flexion_min: -0.087266            # -5 (hyperextension) to 135 deg
       knee_flexion_max: 2.356194
-      ankle_dorsiflexion_min: -0.872665      # -50 (plantarflexion) to 20 deg
-      ankle_dorsiflexion_max: 0.349066
+      ankle_dorsiflexion_min: -0.872665      # -50 (plantarflexion) to 25 deg
+      ankle_dorsiflexion_max: 0.436332

@@ -38,4 +38,4 @@ saddle_planner:
       knee_flexion_min: -0.087266
       knee_flexion_max: 2.356194
       ankle_dorsiflexion_min: -0.872665
-      ankle_dorsiflexion_max: 0.349066
+      ankle_dorsiflexion_max: 0.436332

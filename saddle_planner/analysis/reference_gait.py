@@ -42,18 +42,19 @@ def module_text(path=GAIT_LAB):
     flat = '(' + ', '.join(['0.0'] * 51) + ')'
     lines = [HEADER,
              '#: Walking speed of each group (m/s): comfortable, fast.',
-             f'SPEEDS = ({chosen[0]["speed"]:.4g}, {chosen[1]["speed"]:.4g})',
+             f'REFERENCE_SPEEDS = ({chosen[0]["speed"]:.4g}, {chosen[1]["speed"]:.4g})',
              '#: Stance and double support of each group (% of the cycle).',
-             'STANCE_PCT = ({:.4g}, {:.4g})'.format(
+             'REFERENCE_STANCE_PCT = ({:.4g}, {:.4g})'.format(
                  *(g['scalars']['stance_pct']['mean'] for g in chosen)),
-             'DOUBLE_SUPPORT_PCT = ({:.4g}, {:.4g})\n'.format(
+             'REFERENCE_DOUBLE_SUPPORT_PCT = ({:.4g}, {:.4g})\n'.format(
                  *(g['scalars']['double_support_pct']['mean'] for g in chosen)),
-             _tuple_of('KNEE', [_curve(g['curves']['knee_curve']['mean']) for g in chosen],
+             _tuple_of('REFERENCE_KNEE',
+                       [_curve(g['curves']['knee_curve']['mean']) for g in chosen],
                        'Knee flexion (deg) of each group.'),
-             _tuple_of('TILT', [flat, flat], 'Pelvis tilt (deg, anterior +) about its mean: '
-                       'flat until the norms have it.'),
-             _tuple_of('LIST', [flat, flat], 'Pelvis list (deg, the reference side up +) about '
-                       'its mean: flat until the norms have it.')]
+             _tuple_of('REFERENCE_TILT', [flat, flat],
+                       'Pelvis tilt (deg, anterior +) about its mean: flat until the norms have it.'),
+             _tuple_of('REFERENCE_LIST', [flat, flat], 'Pelvis list (deg, the reference side up +) '
+                       'about its mean: flat until the norms have it.')]
     return '\n'.join(lines)
 
 

@@ -2,8 +2,9 @@
 The saddle gait model and step planner: plain Python and numpy, no ROS, no files but a profile.
 
 Modules import only the ones before them in LAYERS (test/test_layers.py checks it, function
-bodies included): a subject's laws, one steady gait per speed, one step between two gaits,
-steady strides, the legs under them, which speeds are feasible, the planner, a speed profile.
+bodies included): the reference human gait (data), a subject's laws, one steady gait per
+speed, one step between two gaits, steady strides, the legs under them, which speeds are
+feasible, the planner, a speed profile.
 """
 
 from .feasibility import feasible_speed_range, FeasibleRange, gait_feasibility
@@ -13,8 +14,8 @@ from .step import CHANNELS, PHASE_NAMES, Step
 from .subject import SubjectError, SubjectParameters
 
 #: The layer order, lowest first (frames is a leaf helper of the node's messages).
-LAYERS = ('frames', 'subject', 'gait', 'step', 'stride', 'legs', 'feasibility', 'planner',
-          'profiles')
+LAYERS = ('frames', 'reference_gait', 'subject', 'gait', 'step', 'stride', 'legs',
+          'feasibility', 'planner', 'profiles')
 
 __all__ = [
     'CHANNELS', 'CommandResult', 'FeasibleRange', 'GaitOptions', 'GaitParameters',

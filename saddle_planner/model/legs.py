@@ -13,7 +13,8 @@ import math
 
 import numpy as np
 
-from . import reference_gait
+from .reference_gait import (REFERENCE_DOUBLE_SUPPORT_PCT, REFERENCE_KNEE, REFERENCE_LIST,
+                             REFERENCE_SPEEDS, REFERENCE_STANCE_PCT, REFERENCE_TILT)
 from .step import (CHANNELS, COM_VX, COM_X, COM_Y, COM_Z, CYCLE, hermite, LEFT_PITCH, LEFT_X,
                    LEFT_Y, LEFT_Z, RIGHT_PITCH, RIGHT_X, RIGHT_Y, RIGHT_Z, smootherstep)
 
@@ -81,15 +82,17 @@ PELVIS_ROTATION_PEAK = 0.175
 #: The pelvis solve's weights (docs/model.md, section 6): a loaded leg counts 1, a swinging
 #: leg SWING_WEIGHT (_solve_weight), the list's pull to its reference LIST_WEIGHT.
 SWING_WEIGHT = 0.02
-LANDING_SPAN = 12.0
+LANDING_SPAN = 30.0
 LIST_WEIGHT = 1.0
 #: Least knee flexion (rad) the solve leaves a leg: it never asks for a locked knee; and the
 #: softness (m) of the smooth minimum that keeps a hip within that reach.
 KNEE_MIN_SOLVED = math.radians(3.0)
-REACH_SOFTNESS = 0.002
+REACH_SOFTNESS = 0.003
 #: Reference % per unit step phase at a step's ends (a step is half a cycle).
 STEP_RATE = 50.0
-#: How far (over body height) the solved hips may move against the CoM from standing.
+#: Knee flexion (rad) the pelvis is solved for when standing: nearly straight, as people stand.
+STANDING_KNEE = math.radians(5.0)
+#: How far (over body height) the solved hips may move against the CoM from hip_drop.
 PELVIS_SLACK_RATIO = 0.035
 LEAD_WEIGHT = 0.3
 
@@ -119,8 +122,8 @@ def reference_percent(values, heel_strike_phase, toe_off_phase):
     """
     cycle, vx = values[:, CYCLE], values[:, COM_VX]
     blend = _speed_blend(vx)
-    stance = np.interp(blend, (0.0, 1.0), reference_gait.STANCE_PCT)
-    loading = np.interp(blend, (0.0, 1.0), reference_gait.DOUBLE_SUPPORT_PCT) / 2.0
+    stance = np.interp(blend, (0.0, 1.0), REFERENCE_STANCE_PCT)
+    loading = np.interp(blend, (0.0, 1.0), REFERENCE_DOUBLE_SUPPORT_PCT) / 2.0
     middle = (loading + 50.0) / 2.0            # single stance's middle: where a step starts
     left_support = cycle < 0.5
     u = np.where(left_support, 2.0 * cycle, 2.0 * cycle - 1.0)
@@ -152,7 +155,7 @@ def _warp(u, knots_u, knots_p):
 
 def _speed_blend(vx):
     """0 at and below the comfortable reference group's speed, 1 at and above the fast one's."""
-    low, high = reference_gait.SPEEDS
+    low, high = REFERENCE_SPEEDS
     return smootherstep((vx - low) / (high - low))
 
 
@@ -162,8 +165,8 @@ def _catmull_rom(curves):
     return samples, (np.roll(samples, -1, axis=1) - np.roll(samples, 1, axis=1)) / 2.0
 
 
-_KNEE, _TILT, _LIST = (_catmull_rom(c) for c in (reference_gait.KNEE, reference_gait.TILT,
-                                                 reference_gait.LIST))
+_KNEE, _TILT, _LIST = (_catmull_rom(c) for c in (REFERENCE_KNEE, REFERENCE_TILT,
+                                                 REFERENCE_LIST))
 
 
 def _reference_curve(curve, blend, percent):
@@ -222,15 +225,15 @@ def pelvis_pose(subject, values, events, geometry=None):
     (LEAD_WEIGHT), linearised and solved twice; a hip beyond its leg's reach stays at the
     reach. Tilt follows its reference, rotation the law above. `events`: the steps'
     (heel-strike phase, toe-off phase, walking share), scalars or one per row (step_events);
-    the walking share eases the pelvis from standing (0: level, over the CoM, hip_drop below
-    it) to the solved one (1).
+    the walking share blends the targets from standing (0: both knees STANDING_KNEE, equal
+    weights, level) to the gait's (1), so the pelvis is solved the same way standing too.
     """
     geometry = geometry or LegGeometry.of(subject)
     values = np.atleast_2d(values)
     vx = values[:, COM_VX]
     walking = np.broadcast_to(events[2], vx.shape)
     blend = _speed_blend(vx)
-    stance = np.interp(blend, (0.0, 1.0), reference_gait.STANCE_PCT)
+    stance = np.interp(blend, (0.0, 1.0), REFERENCE_STANCE_PCT)
     percents = reference_percent(values, events[0], events[1])
     yaw = pelvis_rotation(values)
     tilt = walking * _reference_curve(_TILT, blend, percents[0])
@@ -239,8 +242,9 @@ def pelvis_pose(subject, values, events, geometry=None):
     for side, percent in ((1, percents[0]), (-1, percents[1])):
         ankles.append(ankle_positions(geometry, *(values[:, c] for c in _side_columns(side))))
         offsets.append(_hip_offsets(geometry, yaw, tilt, list_reference, side))
-        lengths.append(_leg_length(geometry, _reference_curve(_KNEE, blend, percent)))
-        weights.append(_solve_weight(percent, stance))
+        knee = _reference_curve(_KNEE, blend, percent)
+        lengths.append(_leg_length(geometry, STANDING_KNEE + walking * (knee - STANDING_KNEE)))
+        weights.append(1.0 + walking * (_solve_weight(percent, stance) - 1.0))
     shortest = _leg_length(geometry, KNEE_MIN_SOLVED)
     d = 2.0 * geometry.hip_half_width * np.sin(list_reference) * np.cos(tilt)
     lead = np.zeros(len(values))
@@ -276,12 +280,9 @@ def pelvis_pose(subject, values, events, geometry=None):
     (high_l, _), (high_r, _) = heights(lead, (shortest, shortest))
     z_l = high_l - REACH_SOFTNESS * np.logaddexp(0.0, (high_l - z_l) / REACH_SOFTNESS)
     z_r = high_r - REACH_SOFTNESS * np.logaddexp(0.0, (high_r - z_r) / REACH_SOFTNESS)
-    rigid = values[:, COM_Z] - geometry.hip_drop
-    z_l = rigid + walking * (z_l - rigid)
-    z_r = rigid + walking * (z_r - rigid)
     roll = np.arcsin(np.clip((z_l - z_r) / (2.0 * geometry.hip_half_width * np.cos(tilt)),
                              -1.0, 1.0))
-    centre = np.stack([values[:, COM_X] + walking * lead, values[:, COM_Y],
+    centre = np.stack([values[:, COM_X] + lead, values[:, COM_Y],
                        (z_l + z_r) / 2.0], axis=1)
     return centre, np.stack([tilt, roll, yaw], axis=1)
 

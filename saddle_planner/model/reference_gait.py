@@ -7,13 +7,13 @@ run over the gait cycle from heel strike in 2 % steps, made periodic.
 """
 
 #: Walking speed of each group (m/s): comfortable, fast.
-SPEEDS = (1.242, 1.711)
+REFERENCE_SPEEDS = (1.242, 1.711)
 #: Stance and double support of each group (% of the cycle).
-STANCE_PCT = (60.88, 55.39)
-DOUBLE_SUPPORT_PCT = (21.75, 10.77)
+REFERENCE_STANCE_PCT = (60.88, 55.39)
+REFERENCE_DOUBLE_SUPPORT_PCT = (21.75, 10.77)
 
 #: Knee flexion (deg) of each group.
-KNEE = (
+REFERENCE_KNEE = (
     (1.957, 4.012, 6.246, 8.615, 10.75, 12.4, 13.45, 13.88, 13.77, 13.24, 12.43, 11.5, 10.56,
      9.712, 8.991, 8.412, 7.974, 7.678, 7.534, 7.562, 7.803, 8.318, 9.172, 10.46, 12.31, 14.85,
      18.23, 22.5, 27.62, 33.43, 39.6, 45.7, 51.29, 55.95, 59.37, 61.37, 61.85, 60.88, 58.56,
@@ -25,7 +25,7 @@ KNEE = (
 )
 
 #: Pelvis tilt (deg, anterior +) about its mean: flat until the norms have it.
-TILT = (
+REFERENCE_TILT = (
     (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
      0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
      0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
@@ -35,7 +35,7 @@ TILT = (
 )
 
 #: Pelvis list (deg, the reference side up +) about its mean: flat until the norms have it.
-LIST = (
+REFERENCE_LIST = (
     (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
      0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
      0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),

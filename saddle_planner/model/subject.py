@@ -77,15 +77,18 @@ class SubjectParameters:
     #: Distance between the hip joint centres over h (0.1 h = 0.171 m at 1.71 m; Harrington et
     #: al. 2007's adult hip joint centre widths).
     hip_width_ratio: float = 0.1
-    #: Hip joint centres below the CoM over h: the drop at which the paper subject's legs reach
-    #: every planned ankle, first step from standing included (with about 1 mm to spare)
-    #: (docs/model.md, section 6); Winter's hip height (0.530 h) under the model's CoM
-    #: (0.593 h) would be 0.063 h, too long for the model's straight-leg heel strike.
+    #: Hip joint centres below the CoM over h, standing (walking, the pelvis is solved and may
+    #: move 0.035 h from here: docs/model.md, section 6): the drop at which a standing start's
+    #: first step reaches; Winter's hip height (0.530 h) under the model's CoM (0.593 h) would
+    #: be 0.063 h.
     hip_drop_ratio: float = 0.076
     #: Ranges of motion (rad), AAOS normal values (Greene & Heckman 1994): hip 30 deg extension
     #: to 120 deg flexion, 30 deg adduction to 45 deg abduction, knee 5 deg hyperextension to
-    #: 135 deg flexion, ankle 50 deg plantarflexion to 20 deg dorsiflexion (the solved pelvis
-    #: asks at most 18 deg of dorsiflexion, docs/model.md section 6).
+    #: 135 deg flexion, ankle 50 deg plantarflexion; dorsiflexion 25 deg, between AAOS's 20
+    #: (passive, knee straight, unloaded) and the 35-45 deg adults reach loaded (weight-bearing
+    #: lunge, Bennell et al. 1998, Aust J Physiother 44:175): the default's steady walks ask at
+    #: most 19.4 deg and its speed changes 20.1 (docs/model.md section 6), and a fitted
+    #: person's laws a few degrees more.
     hip_flexion_min: float = -0.523599
     hip_flexion_max: float = 2.094395
     hip_abduction_min: float = -0.523599
@@ -93,7 +96,7 @@ class SubjectParameters:
     knee_flexion_min: float = -0.087266
     knee_flexion_max: float = 2.356194
     ankle_dorsiflexion_min: float = -0.872665
-    ankle_dorsiflexion_max: float = 0.349066
+    ankle_dorsiflexion_max: float = 0.436332
 
     def __post_init__(self):
         _check_types(self)
