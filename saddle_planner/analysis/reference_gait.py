@@ -51,10 +51,10 @@ def module_text(path=GAIT_LAB):
              _tuple_of('REFERENCE_KNEE',
                        [_curve(g['curves']['knee_curve']['mean']) for g in chosen],
                        'Knee flexion (deg) of each group.'),
-             _tuple_of('REFERENCE_TILT', [flat, flat],
-                       'Pelvis tilt (deg, anterior +) about its mean: flat until the norms have it.'),
-             _tuple_of('REFERENCE_LIST', [flat, flat], 'Pelvis list (deg, the reference side up +) '
-                       'about its mean: flat until the norms have it.')]
+             _tuple_of('REFERENCE_TILT', [flat, flat], 'Pelvis tilt (deg, anterior +) about '
+                       'its mean: flat until the norms have it.'),
+             _tuple_of('REFERENCE_LIST', [flat, flat], 'Pelvis list (deg, the reference side '
+                       'up +) about its mean: flat until the norms have it.')]
     return '\n'.join(lines)
 
 
