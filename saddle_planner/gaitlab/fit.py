@@ -1,9 +1,10 @@
 """
 A subject's parameters from per-trial gait measures: the subject's speed laws fitted to them.
 
-`fit_subject` fits step length (slope v^exponent + intercept, the exponent kept), step width,
-heel-strike pitch and the stance share (two lines meeting at slow_walking_speed) against walking
-speed, one point per trial, starting from the default subject scaled to the person's height
+`fit_subject` fits step length (slope v^exponent + intercept, the exponent chosen to keep the
+height-scaled default's step at 0.2 m/s), step width, heel-strike pitch and the stance share
+(two lines meeting at slow_walking_speed) against walking speed, one point per trial, starting
+from the default subject scaled to the person's height
 (`scale_to_height`, dynamic similarity). With trials at one speed only a slope cannot be
 fitted: it stays the scaled default's and only the intercept moves (the step-length law is
 scaled whole instead); step width and heel-strike pitch, which hardly depend on speed, get a
@@ -20,7 +21,7 @@ import math
 import numpy as np
 
 from .markers import GaitLabError
-from ..model.subject import SubjectError, SubjectParameters
+from ..model.subject import PAPER_SPEEDS, SPEED_SPAN, SubjectError, SubjectParameters
 
 #: The paper's subject's height (m); scaling starts from it.
 REFERENCE_HEIGHT = SubjectParameters().body_height
@@ -34,6 +35,17 @@ MIN_SPEED_SPREAD = 0.15
 #: walking by noise alone.
 WEAK_SLOPE_SPREAD = 0.5
 WEAK_SLOPES = ('step_width', 'heel_strike_angle')
+#: The step-length exponents tried (the default's own search grid, docs/model.md section 7,
+#: extended to the subject's lower limit: 0.2 < exponent <= 1).
+STEP_LENGTH_EXPONENTS = tuple(round(0.25 + 0.05 * i, 2) for i in range(16))
+#: The slow anchor: the slowest speed the default's laws are fitted at (the norms' 0.2 m/s);
+#: a fit keeps the height-scaled default's step length there as well as the trials allow.
+SLOW_ANCHOR_SPEED = 0.2
+#: The anchor may cost no trial more than this (m) over the default's exponent.
+STEP_LENGTH_TOLERANCE = 0.01
+#: The span over which SubjectParameters checks the laws (m/s); a weak slope fitted from the
+#: trials that leaves a subject's limits in it is replaced by the height-scaled default's.
+CHECKED_SPAN = (SPEED_SPAN[0], PAPER_SPEEDS[1])
 
 
 @dataclass(frozen=True)
@@ -100,17 +112,53 @@ def _line(speeds, values, fixed_slope, exponent=1.0, spread=MIN_SPEED_SPREAD):
     return float(slope), float(intercept), fitted, r_squared, sd
 
 
-def _fit_step_length(speeds, lengths, values):
-    """
-    Fit slope v^exponent + intercept with the default's exponent (see _line).
+def _weak_line_walks(prefix, slope, intercept):
+    """Whether a fitted width or heel-strike line keeps a subject's limits (CHECKED_SPAN)."""
+    ends = [slope * v + intercept for v in CHECKED_SPAN]
+    if prefix == 'step_width':
+        return min(ends) > 0.0
+    return max(abs(end) for end in ends) < math.pi / 4.0
 
-    With trials at one speed the height-scaled default's whole law is scaled to them (a ratio
-    keeps it positive at the slowest speeds, where moving the intercept alone would not).
+
+def _fit_step_length(speeds, lengths, values, notes):
     """
-    exponent = values['step_length_exponent']
+    Fit slope v^exponent + intercept; set values['step_length_exponent'].
+
+    With trials at two speeds or more (see _line), slope and intercept are always the trials'
+    own least squares at the exponent, and the exponent (STEP_LENGTH_EXPONENTS) is the one whose
+    law misses the trials plus the slow anchor (the height-scaled default's step length at
+    SLOW_ANCHOR_SPEED, counted as one more point) least, among the exponents that fit no trial
+    more than STEP_LENGTH_TOLERANCE worse than the default's exponent. With trials at two
+    speeds every exponent goes through both, so the anchor alone chooses it; the anchor never
+    moves the law at a trial. With trials at one speed the height-scaled default's whole law is
+    scaled to them (a ratio keeps it positive at the slowest speeds, where moving the intercept
+    alone would not).
+    """
+    default_exponent = values['step_length_exponent']
     speeds, lengths = np.asarray(speeds, float), np.asarray(lengths, float)
     if len(speeds) >= 2 and np.ptp(speeds) >= MIN_SPEED_SPREAD:
-        return _line(speeds, lengths, values['step_length_slope'], exponent)
+        anchor = values['step_length_slope'] * SLOW_ANCHOR_SPEED ** default_exponent \
+            + values['step_length_intercept']
+        worst = {}
+        scores = {}
+        for exponent in (default_exponent,) + STEP_LENGTH_EXPONENTS:
+            slope, intercept, *_ = _line(speeds, lengths, 0.0, exponent)
+            misses = lengths - (slope * speeds ** exponent + intercept)
+            worst[exponent] = float(np.abs(misses).max())
+            slow = slope * SLOW_ANCHOR_SPEED ** exponent + intercept
+            scores[exponent] = float(np.sum(misses ** 2)) + (slow - anchor) ** 2
+        allowed = [e for e in scores
+                   if worst[e] <= worst[default_exponent] + STEP_LENGTH_TOLERANCE]
+        exponent = min(allowed, key=lambda e: (scores[e], abs(e - default_exponent)))
+        values['step_length_exponent'] = float(exponent)
+        slope, intercept, fitted, r2, sd = _line(speeds, lengths, 0.0, exponent)
+        slow = slope * SLOW_ANCHOR_SPEED ** exponent + intercept
+        notes.append(f'step_length: exponent {exponent:g} (default {default_exponent:g}), '
+                     f'chosen so that the law through the trials gives {slow:.3f} m at '
+                     f"{SLOW_ANCHOR_SPEED:g} m/s, the height-scaled default's {anchor:.3f} m "
+                     f'there; largest miss at a trial {worst[exponent] * 1000:.1f} mm')
+        return slope, intercept, fitted, r2, sd
+    exponent = default_exponent
     base = values['step_length_slope'] * speeds ** exponent + values['step_length_intercept']
     ratio = float(np.mean(lengths / base))
     slope, intercept = values['step_length_slope'] * ratio, values['step_length_intercept'] * ratio
@@ -148,6 +196,24 @@ def _fit_stance(speeds, stances, values, notes):
     bend = values['stance_fraction_slow_slope'] - values['stance_fraction_slope']
     slope, intercept, fitted, r2, sd = _line(speeds, stances - bend * bend_column,
                                              values['stance_fraction_slope'])
+    checked = (CHECKED_SPAN[0], knee, CHECKED_SPAN[1])
+    ends = [slope * v + intercept + bend * min(v - knee, 0.0) for v in checked]
+    if fitted and not all(0.3 < end < 0.9 for end in ends) and not below.any():
+        # The default's bend under a steep fitted line: keep the line through the trials and
+        # bend it to the height-scaled default's stance at the slow anchor instead.
+        at_knee = slope * knee + intercept
+        anchor = values['stance_fraction_slope'] * SLOW_ANCHOR_SPEED \
+            + values['stance_fraction_intercept'] + (values['stance_fraction_slow_slope']
+                                                     - values['stance_fraction_slope']) \
+            * min(SLOW_ANCHOR_SPEED - knee, 0.0)
+        slow_slope = min((at_knee - anchor) / (knee - SLOW_ANCHOR_SPEED), 0.0)
+        notes.append(f'stance_fraction: the line fitted through the trials ({slope:.4g} v + '
+                     f"{intercept:.4g}) with the default's bend below {knee:.3g} m/s gives "
+                     + ', '.join(f'{end:.3f} at {v:.3g}' for end, v in zip(ends, checked))
+                     + f" m/s, outside a subject's 0.3-0.9: below {knee:.3g} m/s it bends to "
+                     f"the height-scaled default's {anchor:.3f} at {SLOW_ANCHOR_SPEED:g} m/s "
+                     f'(slow slope {slow_slope:.4g})')
+        bend = slow_slope - slope
     values['stance_fraction_slow_slope'] = slope + bend
     return slope, intercept, fitted, r2, sd
 
@@ -177,21 +243,33 @@ def fit_subject(trials, height, name='fitted_subject', foot_from_markers=True):
         if prefix == 'stance_fraction':
             slope, intercept, fitted, r2, sd = _fit_stance(speeds_of, measured, values, notes)
         elif prefix == 'step_length':
-            slope, intercept, fitted, r2, sd = _fit_step_length(speeds_of, measured, values)
+            slope, intercept, fitted, r2, sd = _fit_step_length(speeds_of, measured,
+                                                                values, notes)
         else:
             spread = WEAK_SLOPE_SPREAD if prefix in WEAK_SLOPES else MIN_SPEED_SPREAD
             slope, intercept, fitted, r2, sd = _line(speeds_of, measured,
                                                      values[f'{prefix}_slope'], spread=spread)
+            if fitted and prefix in WEAK_SLOPES and not _weak_line_walks(prefix, slope,
+                                                                         intercept):
+                ends = [slope * v + intercept for v in CHECKED_SPAN]
+                notes.append(f'{prefix}: the line fitted through the trials ({slope:.5g} v + '
+                             f'{intercept:.5g}) gives {ends[0]:.4g} at {CHECKED_SPAN[0]:g} and '
+                             f'{ends[1]:.4g} at {CHECKED_SPAN[1]:g} m/s, outside what a subject '
+                             f"allows: slope kept at the height-scaled default's "
+                             f"{values[f'{prefix}_slope']:.5g}, intercept fitted")
+                slope, intercept, fitted, r2, sd = _line(speeds_of, measured,
+                                                         values[f'{prefix}_slope'],
+                                                         spread=math.inf)
         values[f'{prefix}_slope'], values[f'{prefix}_intercept'] = slope, intercept
         regressions[prefix] = Regression(prefix, slope, intercept, fitted, len(pairs), r2, sd)
         if not fitted and prefix == 'step_length':
             notes.append(f'step_length: trials at one speed only ({min(speeds_of):.2f}-'
                          f"{max(speeds_of):.2f} m/s): the height-scaled default's law, scaled "
                          f'to the measured step lengths')
-        elif not fitted and prefix in WEAK_SLOPES:
+        elif not fitted and prefix in WEAK_SLOPES and np.ptp(speeds_of) < WEAK_SLOPE_SPREAD:
             notes.append(f'{prefix}: trials span less than {WEAK_SLOPE_SPREAD} m/s: slope kept '
                          f"at the height-scaled default's {slope:.5g}, intercept fitted")
-        elif not fitted:
+        elif not fitted and np.ptp(speeds_of) < MIN_SPEED_SPREAD:
             notes.append(f'{prefix}: trials at one speed only ({min(p[0] for p in pairs):.2f}-'
                          f'{max(p[0] for p in pairs):.2f} m/s): slope kept at the height-scaled '
                          f"default's {slope:.5g}, intercept fitted")
