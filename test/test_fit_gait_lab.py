@@ -25,22 +25,6 @@ PEOPLE = ('2014004', '2014007', '2014014', '2014015', '2014019', '2014022', '201
 #: the law goes through both (docs/fitting.md, the slow anchor only chooses the exponent).
 STEP_LENGTH_TOLERANCE = 0.01
 
-#: People the fitted subject cannot walk at a trial speed, with the model's limit named: the
-#: fit reproduces their steps, but the model's stance ankle would dorsiflex beyond the AAOS
-#: 20 deg (a limit of saddle_planner/model, not of the fit).
-MODEL_LIMITED = {
-    '2014015': 'speed 1.000 m/s: left ankle dorsiflexion 20.7 deg is above '
-               'subject.ankle_dorsiflexion_max (20.0 deg)',
-}
-
-
-def person_param(person):
-    if person not in MODEL_LIMITED:
-        return person
-    reason = f'the model cannot walk the fitted person at a trial speed: {MODEL_LIMITED[person]}'
-    return pytest.param(person, marks=pytest.mark.xfail(raises=AssertionError, strict=True,
-                                                        reason=reason))
-
 
 @pytest.fixture
 def heights(shared):
@@ -50,7 +34,7 @@ def heights(shared):
         return lab, {row['subjectID']: float(row['height']) for row in csv.DictReader(stream)}
 
 
-@pytest.mark.parametrize('person', [person_param(p) for p in PEOPLE])
+@pytest.mark.parametrize('person', PEOPLE)
 def test_fitted_person_is_feasible_at_both_trial_speeds(heights, person):
     lab, height_of = heights
     height = height_of[person]
@@ -66,8 +50,6 @@ def test_fitted_person_is_feasible_at_both_trial_speeds(heights, person):
     speeds = [trial.speed for trial in trials]
     for path, speed in zip(paths, speeds):
         problem = gait_feasibility(subject, speed)
-        assert problem is None or person in MODEL_LIMITED and MODEL_LIMITED[person] in problem, (
-            path.name, speed, problem)
         assert problem is None, (path.name, speed, problem)
     feasible = feasible_speed_range(subject)
     assert feasible.low <= min(speeds) and max(speeds) <= feasible.high, (
