@@ -77,17 +77,16 @@ class SubjectParameters:
     #: Distance between the hip joint centres over h (0.1 h = 0.171 m at 1.71 m; Harrington et
     #: al. 2007's adult hip joint centre widths).
     hip_width_ratio: float = 0.1
-    #: Hip joint centres below the CoM over h, standing (walking, the pelvis is solved and may
-    #: move 0.035 h from here: docs/model.md, section 6): the drop at which a standing start's
-    #: first step reaches; Winter's hip height (0.530 h) under the model's CoM (0.593 h) would
-    #: be 0.063 h.
+    #: Hip joint centres below the CoM over h, nominal: the pelvis is solved for the legs and may
+    #: move 0.035 h from here (docs/model.md, section 6); Winter's hip height (0.530 h) under
+    #: the model's CoM (0.593 h) would be 0.063 h, inside that slack.
     hip_drop_ratio: float = 0.076
     #: Ranges of motion (rad), AAOS normal values (Greene & Heckman 1994): hip 30 deg extension
     #: to 120 deg flexion, 30 deg adduction to 45 deg abduction, knee 5 deg hyperextension to
     #: 135 deg flexion, ankle 50 deg plantarflexion; dorsiflexion 25 deg, between AAOS's 20
     #: (passive, knee straight, unloaded) and the 35-45 deg adults reach loaded (weight-bearing
     #: lunge, Bennell et al. 1998, Aust J Physiother 44:175): the default's steady walks ask at
-    #: most 19.4 deg and its speed changes 20.1 (docs/model.md section 6), and a fitted
+    #: most 20.1 deg and its speed changes 20.3 (docs/model.md section 6), and a fitted
     #: person's laws a few degrees more.
     hip_flexion_min: float = -0.523599
     hip_flexion_max: float = 2.094395
