@@ -1,9 +1,9 @@
 """
-The legs under the planned CoM and feet: hip, knee and ankle angles (inverse kinematics).
+The legs and pelvis under the planned CoM and feet: the pelvis pose and the joint angles.
 
-Pure numpy, vectorised over samples. The pelvis is level and translates with the CoM (no
-rotation: the paper has none); each hip joint centre sits `hip_drop` below the CoM and
-`hip_width / 2` to its side; thigh and shank are straight segments; the ankle joint is the
+Pure numpy, vectorised over samples. The paper has no legs. The pelvis is solved per sample so
+that the knees follow the gait lab's (pelvis_pose); its hip joint centres are `hip_width / 2`
+either side of its centre; thigh and shank are straight segments; the ankle joint is the
 subject's (d_xA behind the foot CoR, d_zA above the sole). docs/model.md, section 6, gives the
 equations and the sign of every angle.
 """
@@ -94,6 +94,7 @@ STEP_RATE = 50.0
 STANDING_KNEE = math.radians(5.0)
 #: How far (over body height) the solved hips may move against the CoM from hip_drop.
 PELVIS_SLACK_RATIO = 0.035
+#: The pull of the pelvis's lead over the CoM (along x) to 0, per m^2.
 LEAD_WEIGHT = 0.3
 
 
