@@ -1,29 +1,27 @@
 """
 Feasibility: at which speeds a subject has a physical gait (docs/model.md, "Feasibility").
 
-A gait exists (gait.py), its CoM never needs the ground to pull, and the legs can follow two
-steady steps of it within their reach and ranges of motion (legs.py, on stride.py's steps).
+A gait exists (gait.py), its CoM never needs the ground to pull, and the legs can follow a
+steady step of it within their reach and ranges of motion (legs.py, on stride.py's steps).
 """
 
 from dataclasses import dataclass
 import functools
 
-import numpy as np
-
 from .gait import gait_parameters, GaitOptions, GRAVITY, InfeasibleGait
-from .legs import (CHECK_SAMPLES, JOINT_ANGLES, leg_excess, limit_violations, PELVIS_CENTRE,
-                   pelvis_violations, sample_joints)
+from .legs import step_limits
 from .stride import steady_steps
 from .subject import PAPER_SPEEDS, SPEED_SPAN, SubjectParameters
 
 
 def leg_feasibility(subject, speed, options):
-    """Return None if the legs can follow two steady steps at `speed`, else the reason."""
-    steps = steady_steps(subject, speed, 2, options)
-    end = steps[-1].start.time + steps[-1].duration
-    rows, _ = sample_joints(steps, np.linspace(0.0, end, 2 * CHECK_SAMPLES))
-    reasons = (limit_violations(subject, rows[:, JOINT_ANGLES], leg_excess(subject, rows))
-               + pelvis_violations(subject, rows, rows[:, PELVIS_CENTRE]))
+    """
+    Return None if the legs can follow a steady step at `speed`, else the reason.
+
+    One step holds both legs over half a stride each: the steady gait is symmetric, so the
+    other half of each leg's stride is the other leg's in this step.
+    """
+    reasons = step_limits(steady_steps(subject, speed, 1, options)[0])
     return f'speed {speed:.3f} m/s: {reasons[0]}' if reasons else None
 
 
