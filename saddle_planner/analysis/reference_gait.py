@@ -39,7 +39,6 @@ def module_text(path=GAIT_LAB):
     """Return the text of model/reference_gait.py from the gait-lab norms at `path`."""
     groups = load_gait_lab_groups(path)
     chosen = [groups[g] for g in GROUPS]
-    flat = '(' + ', '.join(['0.0'] * 51) + ')'
     lines = [HEADER,
              '#: Walking speed of each group (m/s): comfortable, fast.',
              f'REFERENCE_SPEEDS = ({chosen[0]["speed"]:.4g}, {chosen[1]["speed"]:.4g})',
@@ -51,10 +50,9 @@ def module_text(path=GAIT_LAB):
              _tuple_of('REFERENCE_KNEE',
                        [_curve(g['curves']['knee_curve']['mean']) for g in chosen],
                        'Knee flexion (deg) of each group.'),
-             _tuple_of('REFERENCE_TILT', [flat, flat], 'Pelvis tilt (deg, anterior +) about '
-                       'its mean: flat until the norms have it.'),
-             _tuple_of('REFERENCE_LIST', [flat, flat], 'Pelvis list (deg, the reference side '
-                       'up +) about its mean: flat until the norms have it.')]
+             '#: Pelvis tilt (deg, anterior +) and list (the reference side up +) about their\n'
+             '#: means: flat until the norms have them.',
+             'REFERENCE_TILT = REFERENCE_LIST = ((0.0,) * 51,) * 2\n']
     return '\n'.join(lines)
 
 

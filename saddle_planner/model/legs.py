@@ -17,6 +17,7 @@ from .reference_gait import (REFERENCE_DOUBLE_SUPPORT_PCT, REFERENCE_KNEE, REFER
                              REFERENCE_SPEEDS, REFERENCE_STANCE_PCT, REFERENCE_TILT)
 from .step import (CHANNELS, COM_VX, COM_X, COM_Y, COM_Z, CYCLE, hermite, LEFT_PITCH, LEFT_X,
                    LEFT_Y, LEFT_Z, RIGHT_PITCH, RIGHT_X, RIGHT_Y, RIGHT_Z, smootherstep)
+from .stride import sample_steps
 
 #: Joint order of every joint array here and of the node's messages (names: a parameter).
 JOINTS = ('hip_flexion', 'hip_abduction', 'knee_flexion', 'ankle_dorsiflexion')
@@ -499,15 +500,4 @@ def leg_excess(subject, rows, geometry=None):
 
 def sample_joints(steps, times):
     """Rows with joints and phase codes of consecutive steps at sorted world times in them."""
-    times = np.asarray(times, dtype=float)
-    rows = np.empty((times.size, ROW_WITH_JOINTS))
-    phase = np.empty(times.size, dtype=np.int8)
-    edges = [step.start.time for step in steps] + [steps[-1].start.time + steps[-1].duration]
-    for i, step in enumerate(steps):
-        low = np.searchsorted(times, edges[i])
-        high = np.searchsorted(times, edges[i + 1], side='right' if i == len(steps) - 1
-                               else 'left')
-        if high > low:
-            rows[low:high], phase[low:high] = evaluate_with_joints(step, times[low:high]
-                                                                   - edges[i])
-    return rows, phase
+    return sample_steps(steps, times, evaluate_with_joints, ROW_WITH_JOINTS)

@@ -25,14 +25,19 @@ def steady_steps(subject: SubjectParameters, speed: float, count: int = 2,
     return steps
 
 
-def sample_steps(steps, times):
-    """Evaluate consecutive steps at sorted world times inside them: (n, channels), (n,) phase."""
+def sample_steps(steps, times, evaluate=Step.evaluate, width=len(CHANNELS)):
+    """
+    Evaluate consecutive steps at sorted world times inside them: (n, width), (n,) phase.
+
+    `evaluate(step, times since its start)` gives each step's rows (legs.sample_joints passes
+    the evaluation with joints).
+    """
     times = np.asarray(times, dtype=float)
     end = steps[-1].start.time + steps[-1].duration
     if times.size and (times[0] < steps[0].start.time or times[-1] > end + 1e-12):
         raise ValueError(f'times {times[0]}..{times[-1]} s fall outside the steps '
                          f'{steps[0].start.time}..{end} s')
-    values = np.empty((times.size, len(CHANNELS)))
+    values = np.empty((times.size, width))
     phase = np.empty(times.size, dtype=np.int8)
     edges = [step.start.time for step in steps] + [steps[-1].start.time + steps[-1].duration]
     for i, step in enumerate(steps):
@@ -40,7 +45,7 @@ def sample_steps(steps, times):
         high = np.searchsorted(times, edges[i + 1], side='right' if i == len(steps) - 1
                                else 'left')
         if high > low:
-            values[low:high], phase[low:high] = step.evaluate(times[low:high] - edges[i])
+            values[low:high], phase[low:high] = evaluate(step, times[low:high] - edges[i])
     return values, phase
 
 
