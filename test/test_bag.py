@@ -377,12 +377,21 @@ def test_sigkill_loses_at_most_half_a_second(tmp_path):
 
 
 def replay_count(bag, namespace, topic):
+    """
+    Replay `topic` of `bag` and count what arrives.
+
+    Played keep-all (an override): the recorded keep-last 1 may drop a sample under load before
+    this subscriber acknowledges it, and every logged message is to be counted.
+    """
     probe = Probe(namespace)
-    store = probe.subscribe(f'{namespace}/replayed', PoseStamped)
+    store = probe.subscribe(f'{namespace}/replayed', PoseStamped, QoSProfile(
+        history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE))
+    overrides = pathlib.Path(bag).parent / f'{pathlib.Path(bag).name}-qos.yaml'
+    overrides.write_text(f'{topic}:\n  history: keep_all\n  reliability: reliable\n')
     process = subprocess.Popen(
         [sys.executable, '-m', 'saddle_planner.bag.replay', str(bag), '--topics', topic,
-         '--remap', f'{topic}:={namespace}/replayed',
-         '--wait-for-subscribers', '10'], env=python_env(), stdout=subprocess.PIPE,
+         '--remap', f'{topic}:={namespace}/replayed', '--qos-profile-overrides-path',
+         str(overrides), '--wait-for-subscribers', '10'], env=python_env(), stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT, text=True)
     probe.spin_until(lambda: process.poll() is not None, 60.0)
     process.communicate(timeout=10)

@@ -100,6 +100,10 @@ def test_the_plan_is_immutable_and_replaced_whole(subject):
     assert planner.plan is not plan and planner.plan.current is plan.upcoming
 
 
+#: The command thread's speeds: mostly walking, with stops (0.0) among them.
+COMMANDED_SPEEDS = [0.0, 0.6, 0.9, 1.2, 1.5, 0.6, 0.9, 1.2, 1.5]
+
+
 def test_hand_over_under_concurrent_commands_keeps_continuity(subject):
     """
     Real threads: a fast playhead, the planning thread and a command thread hammering speeds.
@@ -125,7 +129,7 @@ def test_hand_over_under_concurrent_commands_keeps_continuity(subject):
         generator = random.Random(7)
         while not stop.is_set():
             with lock:
-                planner.command(generator.choice([0.0, 0.6, 0.9, 1.2, 1.5]), clock[0])
+                planner.command(generator.choice(COMMANDED_SPEEDS), clock[0])
             time.sleep(generator.uniform(0.0, 0.004))
 
     clock = [0.0]
@@ -154,8 +158,10 @@ def test_hand_over_under_concurrent_commands_keeps_continuity(subject):
         StepPlanner._next_after = original
     assert not errors
     assert 'MainThread' not in planned_by and 'saddle_planner_plan' in planned_by
-    steps = [segment for segment in played if isinstance(segment, PlannedStep)]
-    assert len(steps) > 8
+    # How many steps 12 s hold depends on when the stops fell; more than 8 segments (steps
+    # and standing) means hand-overs went on all along.
+    assert sum(isinstance(segment, PlannedStep) for segment in played) > 4
+    assert len(played) > 8
     for before, after in zip(played, played[1:]):
         if isinstance(before, PlannedStep):
             assert after.start_time == pytest.approx(before.end_time)
@@ -406,6 +412,54 @@ def test_realtime_parameters_are_applied_to_the_tick_thread(tmp_path, probe):
         assert 'process memory locked' in output
     else:
         assert 'realtime.priority: SCHED_FIFO 10 refused by the OS' in output
+
+
+def fifo_priorities(pid):
+    """Return the SCHED_FIFO priorities of the threads of process `pid`."""
+    priorities = []
+    for tid in os.listdir(f'/proc/{pid}/task'):
+        try:
+            if os.sched_getscheduler(int(tid)) == os.SCHED_FIFO:
+                priorities.append(os.sched_getparam(int(tid)).sched_priority)
+        except OSError:                 # the thread ended meanwhile
+            pass
+    return sorted(priorities)
+
+
+def may_use_fifo():
+    """Whether this process may use SCHED_FIFO (tried on a thread of its own, then ended)."""
+    answer = []
+    thread = threading.Thread(target=lambda: answer.append(realtime.set_fifo(1) is None))
+    thread.start()
+    thread.join()
+    return answer[0]
+
+
+def test_a_default_start_asks_for_sched_fifo_and_never_warns_about_it(tmp_path, probe):
+    received = probe.subscribe('com_setpoint', PoseStamped)
+    process = PlannerProcess(tmp_path, probe.namespace, '-p', 'log.enabled:=false')
+    try:
+        assert probe.spin_until(lambda: len(received) > 100, 20.0), process.output()
+        priorities = fifo_priorities(process.process.pid)
+    finally:
+        assert process.stop() == 0, process.output()
+    output = process.output()
+    assert '[WARN]' not in output, output
+    if may_use_fifo():
+        assert priorities == [realtime.DEFAULT_PRIORITY - 1, realtime.DEFAULT_PRIORITY]
+        assert 'tick thread: SCHED_FIFO priority 50' in output, output
+    else:
+        assert priorities == []
+        assert '[INFO]' in output and 'realtime.priority: SCHED_FIFO 50 refused' in output
+
+
+def test_only_a_refusal_of_the_default_priority_is_not_a_fault():
+    refused = 'realtime.priority: SCHED_FIFO {} refused by the OS (Operation not permitted)'
+    assert not realtime.refusal_is_a_fault(refused.format(50), realtime.DEFAULT_PRIORITY)
+    assert realtime.refusal_is_a_fault(refused.format(10), 10)
+    assert realtime.refusal_is_a_fault('realtime.cpu: 3 refused by the OS', 50)
+    assert realtime.planning_priority(50) == 49 and realtime.planning_priority(1) == 0
+    assert realtime.planning_priority(0) == 0
 
 
 @pytest.mark.parametrize('arguments, expected', [

@@ -63,6 +63,22 @@ def test_bad_selections_are_one_line(talker, args, message):
     assert message in refused(replay(talker, *args))
 
 
+@pytest.mark.parametrize('text, message', [
+    ('/topic:\n  history: keep_sometimes\n', "/topic: history 'keep_sometimes'; allowed: "
+     'keep_last, keep_all'),
+    ('/topic:\n  depth: 0\n', '/topic: depth 0; allowed: an integer from 1 to 10000'),
+    ('/topic:\n  deadline: {sec: 1, nsec: 0}\n', "/topic: policy 'deadline' cannot be "
+     'overridden; allowed: history, depth, reliability, durability'),
+    ('- /topic\n', 'expected a mapping of topic names to policies'),
+    ('/topic: [\n', 'while parsing'),
+    ('/nope:\n  history: keep_all\n', '--qos-profile-overrides-path /nope: no such topic'),
+])
+def test_bad_qos_overrides_are_one_line(talker, tmp_path, text, message):
+    overrides = tmp_path / 'qos.yaml'
+    overrides.write_text(text)
+    assert message in refused(replay(talker, '--qos-profile-overrides-path', overrides))
+
+
 def test_a_loop_over_an_empty_window_is_refused_not_spun(talker):
     start = time.monotonic()
     result = replay(talker, '--topics', '/topic', '--loop', '--start-offset', '0.25',

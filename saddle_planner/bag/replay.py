@@ -2,8 +2,10 @@
 `replay`: play a bag the way `ros2 bag play` does (this project's bags and rosbag2's alike).
 
 Messages are published as recorded (serialised bytes, never decoded), scheduled by log time from
-the bag's start, with the QoS they were offered with. Services `~/pause`, `~/resume` and
-`~/toggle_paused` (std_srvs/Trigger); the `rate` parameter may be changed while playing.
+the bag's start, with the QoS they were offered with (or, as `ros2 bag play
+--qos-profile-overrides-path`, with policies read from a YAML file). Services `~/pause`,
+`~/resume` and `~/toggle_paused` (std_srvs/Trigger); the `rate` parameter may be changed while
+playing.
 """
 
 import math
@@ -66,6 +68,59 @@ def offered_qos(text):
                     else DurabilityPolicy.VOLATILE))
 
 
+#: The QoS policies an overrides file may set per topic, and the values each allows.
+OVERRIDABLE_POLICIES = {
+    'history': ('keep_last', 'keep_all'),
+    'depth': 'an integer from 1 to 10000',
+    'reliability': ('reliable', 'best_effort'),
+    'durability': ('volatile', 'transient_local'),
+}
+
+
+def read_qos_overrides(path):
+    """
+    Return {topic: {policy: value}} from a `--qos-profile-overrides-path` YAML file.
+
+    The file is ros2 bag play's: topic names mapping to policies by their short names. Raise
+    ValueError naming the topic, policy and value, and what is allowed, for anything else.
+    """
+    option = '--qos-profile-overrides-path'
+    try:
+        with open(path, encoding='utf-8') as stream:
+            overrides = yaml.safe_load(stream)
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as error:
+        raise ValueError(f'{option} {path}: {str(error).splitlines()[0]}') from None
+    if not isinstance(overrides, dict) or not all(
+            isinstance(policies, dict) for policies in overrides.values()):
+        raise ValueError(f'{option} {path}: expected a mapping of topic names to policies')
+    for topic, policies in overrides.items():
+        for policy, value in policies.items():
+            allowed = OVERRIDABLE_POLICIES.get(policy)
+            if allowed is None:
+                raise ValueError(f'{option} {path}: {topic}: policy {policy!r} cannot be '
+                                 f'overridden; allowed: {", ".join(OVERRIDABLE_POLICIES)}')
+            good = (isinstance(value, int) and not isinstance(value, bool)
+                    and 1 <= value <= 10000) if policy == 'depth' else value in allowed
+            if not good:
+                shown = allowed if isinstance(allowed, str) else ', '.join(allowed)
+                raise ValueError(f'{option} {path}: {topic}: {policy} {value!r}; allowed: '
+                                 f'{shown}')
+    return overrides
+
+
+def overridden_qos(qos, policies):
+    """Return `qos` with the policies of one topic's override applied."""
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+    history = policies.get('history')
+    return QoSProfile(
+        history=HistoryPolicy.get_from_short_key(history) if history else qos.history,
+        depth=policies.get('depth', qos.depth),
+        reliability=(ReliabilityPolicy.get_from_short_key(policies['reliability'])
+                     if 'reliability' in policies else qos.reliability),
+        durability=(DurabilityPolicy.get_from_short_key(policies['durability'])
+                    if 'durability' in policies else qos.durability))
+
+
 def parse_args(argv):
     parser = OneLineParser(prog='replay', description=__doc__.splitlines()[1])
     parser.add_argument('bag', metavar='BAG', help='bag directory, .mcap file, split or torn')
@@ -85,7 +140,16 @@ def parse_args(argv):
     parser.add_argument('--start-paused', action='store_true')
     parser.add_argument('--wait-for-subscribers', type=float, default=0.0, metavar='S',
                         help='wait up to S seconds for a subscriber on every topic first')
+    parser.add_argument('--qos-profile-overrides-path', metavar='YAML',
+                        help='QoS policies per topic (history, depth, reliability, durability) '
+                             'instead of the recorded offers, as ros2 bag play reads them')
     args = parser.parse_args(argv)
+    args.qos_overrides = {}
+    if args.qos_profile_overrides_path:
+        try:
+            args.qos_overrides = read_qos_overrides(args.qos_profile_overrides_path)
+        except ValueError as error:
+            parser.error(str(error))
     for option, value, low, high, what in (
             ('--rate', args.rate, 1e-6, 1e6, 'a rate factor'),
             ('--start-offset', args.start_offset, 0.0, LONGEST, 'seconds'),
@@ -141,7 +205,8 @@ def check_selection(bag, args):
     topics = ', '.join(sorted(bag.topics))
     for option, names in (('--topics', args.topics or []),
                           ('--exclude-topics', args.exclude_topics),
-                          ('--remap', [item.partition(':=')[0] for item in args.remap])):
+                          ('--remap', [item.partition(':=')[0] for item in args.remap]),
+                          ('--qos-profile-overrides-path', list(args.qos_overrides))):
         unknown = sorted(set(names) - set(bag.topics))
         if unknown:
             return f'{option} {", ".join(unknown)}: no such topic in {bag.path}; it has {topics}'
@@ -171,8 +236,10 @@ class Player:
             except ImportError as error:
                 missing.setdefault(str(error), []).append(name)
                 continue
-            self.publishers[name] = node.create_publisher(kind, remap.get(name, name),
-                                                          offered_qos(info.qos))
+            qos = offered_qos(info.qos)
+            if name in args.qos_overrides:
+                qos = overridden_qos(qos, args.qos_overrides[name])
+            self.publishers[name] = node.create_publisher(kind, remap.get(name, name), qos)
         self.missing = missing
         self.paused = args.start_paused
         self.published = 0

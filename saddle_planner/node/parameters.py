@@ -11,6 +11,7 @@ import math
 
 import yaml
 
+from .realtime import DEFAULT_PRIORITY
 from ..model import GaitOptions, PlannerOptions, SubjectError, SubjectParameters
 from ..model.gait import A_Y_LAWS, COM_HEIGHT_LAWS, READINGS
 from ..model.legs import DEFAULT_JOINT_NAMES
@@ -135,9 +136,10 @@ SPECS = _subject_specs() + [
          0.0, 1e6),
     Spec('log.flush_period', 0.25, 'flush and rewrite metadata.yaml this often (s): the most '
          'a crash can lose', True, 0.05, 0.5),
-    Spec('realtime.priority', 0, 'SCHED_FIFO priority of the tick thread (1-98); 0: the '
-         'normal scheduler. Needs CAP_SYS_NICE or an rtprio limit; refused with a warning '
-         'where the OS does not allow it', True, 0, 98),
+    Spec('realtime.priority', DEFAULT_PRIORITY, 'SCHED_FIFO priority of the tick thread '
+         '(1-98; the planning thread runs one below); 0: the normal scheduler. Needs '
+         'CAP_SYS_NICE or an rtprio limit; where the OS refuses, one line says so and the node '
+         'runs with the normal scheduler', True, 0, 98),
     Spec('realtime.cpu', -1, 'pin the tick thread to this CPU; -1: any CPU (a CPU this '
          'process may not use fails configure)', True, -1, 1023),
     Spec('realtime.lock_memory', False, 'lock the process memory (mlockall) so that no page '

@@ -14,9 +14,11 @@ import threading
 class PlanAhead:
     """Feed `planner.handle()` from a queue on its own thread; see module docstring."""
 
-    def __init__(self, planner, lock, on_error, name='saddle_planner_plan', on_planned=None):
+    def __init__(self, planner, lock, on_error, name='saddle_planner_plan', on_planned=None,
+                 on_start=None):
         self.planner, self.lock, self.on_error = planner, lock, on_error
         self.on_planned = on_planned        # called (outside the lock) after each hand-over
+        self.on_start = on_start            # called once on the thread, before it plans
         self.errors = 0
         self._entered = queue.SimpleQueue()
         self._thread = threading.Thread(target=self._run, name=name, daemon=True)
@@ -38,6 +40,8 @@ class PlanAhead:
         return self._thread.is_alive()
 
     def _run(self):
+        if self.on_start is not None:
+            self.on_start()
         while True:
             events = [self._entered.get()]
             while True:                             # whatever else has arrived meanwhile

@@ -316,7 +316,8 @@ class PlannerNode(LifecycleNode):
             self.log.write(self.log.activation_topic, origin, origin_ns)
         self._playhead = Playhead()
         self._plan_ahead = PlanAhead(self.planner, self._plan_lock, self._on_plan_error,
-                                     on_planned=self._publish_trajectory)
+                                     on_planned=self._publish_trajectory,
+                                     on_start=self._configure_planning_thread)
         if settings.initial_speed > 0.0:
             self._command(settings.initial_speed, 'initial_speed')
         gc.collect()
@@ -332,12 +333,21 @@ class PlannerNode(LifecycleNode):
     def _configure_tick_thread(self):
         """Apply the realtime.* scheduling to the tick thread (runs on it, before it ticks)."""
         options = self.settings.realtime
-        for warning in realtime.configure_thread(options.priority, options.cpu):
-            self.get_logger().warning(warning)
+        for refusal in realtime.configure_thread(options.priority, options.cpu):
+            if realtime.refusal_is_a_fault(refusal, options.priority):
+                self.get_logger().warning(refusal)
+            else:
+                self.get_logger().info(refusal)
         if options.priority or options.cpu >= 0:
             policy, priority, cpus = realtime.thread_policy()
             self.get_logger().info(f'tick thread: {policy} priority {priority} on CPU '
                                    f'{",".join(map(str, cpus))}')
+
+    def _configure_planning_thread(self):
+        """Run planning one SCHED_FIFO level below the tick (the tick's line reports refusals)."""
+        priority = realtime.planning_priority(self.settings.realtime.priority)
+        if priority > 0 and realtime.set_fifo(priority) is not None:
+            self.get_logger().debug(f'planning thread: SCHED_FIFO {priority} refused')
 
     def _on_plan_error(self, error):
         if not self.context.ok():   # Ctrl-C / SIGTERM shut rclpy down under a publish: not a fault

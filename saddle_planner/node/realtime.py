@@ -3,7 +3,12 @@ What the node asks of the operating system for its tick thread (the `realtime.*`
 
 As ros2_control offers them: SCHED_FIFO for the tick thread, pinning it to one CPU, and locking
 the process memory. Each is optional; where the OS refuses one the node runs on without it and
-says so in one warning that names the parameter, the value and what would allow it.
+says so in one line that names the parameter, the value and what would allow it.
+
+Like ros2_control's controller_manager, the node tries SCHED_FIFO `DEFAULT_PRIORITY` for its
+tick thread by default (and one below it for the planning thread, so that a tick always preempts
+planning). A refusal of the default is an INFO line, not a warning: the node runs as it would
+with `realtime.priority:=0`.
 """
 
 import ctypes
@@ -11,6 +16,14 @@ import errno
 import os
 
 MCL_CURRENT, MCL_FUTURE = 1, 2
+
+#: SCHED_FIFO priority tried by default for the tick thread (ros2_control's default, 50).
+DEFAULT_PRIORITY = 50
+
+
+def planning_priority(tick_priority):
+    """Return the planning thread's SCHED_FIFO priority: one below the tick's (0: normal)."""
+    return max(tick_priority - 1, 0)
 
 
 def check_cpu(cpu):
@@ -24,25 +37,38 @@ def check_cpu(cpu):
     return None
 
 
-def configure_thread(priority, cpu):
-    """Apply priority and pinning to the calling thread; return the warnings (none: all set)."""
-    warnings = []
+def configure_thread(priority, cpu, thread='tick thread'):
+    """Apply priority and pinning to the calling thread; return the refusals (none: all set)."""
+    refusals = []
     if cpu >= 0:
         try:
             os.sched_setaffinity(0, {cpu})
         except OSError as error:
-            warnings.append(f'realtime.cpu: {cpu} refused by the OS ({error.strerror}); the '
-                            f'tick thread runs on any CPU')
+            refusals.append(f'realtime.cpu: {cpu} refused by the OS ({error.strerror}); the '
+                            f'{thread} runs on any CPU')
     if priority > 0:
-        try:
-            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
-        except (OSError, AttributeError) as error:
-            reason = getattr(error, 'strerror', None) or str(error)
-            warnings.append(
-                f'realtime.priority: SCHED_FIFO {priority} refused by the OS ({reason}); the '
-                f'tick thread runs with the normal scheduler. Allowed with CAP_SYS_NICE or an '
-                f'rtprio limit of at least {priority} (/etc/security/limits.conf)')
-    return warnings
+        refusal = set_fifo(priority)
+        if refusal is not None:
+            refusals.append(
+                f'realtime.priority: SCHED_FIFO {priority} refused by the OS ({refusal}); the '
+                f'{thread} runs with the normal scheduler. Allowed with CAP_SYS_NICE or an '
+                f'rtprio limit of at least {priority} (/etc/security/limits.conf); '
+                f'realtime.priority:=0 does not ask')
+    return refusals
+
+
+def refusal_is_a_fault(refusal, priority):
+    """Whether a refusal deserves a warning: not when it refuses the priority asked by default."""
+    return not (refusal.startswith('realtime.priority') and priority == DEFAULT_PRIORITY)
+
+
+def set_fifo(priority):
+    """Put the calling thread under SCHED_FIFO `priority`; return None or the OS's reason."""
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+    except (OSError, AttributeError) as error:
+        return getattr(error, 'strerror', None) or str(error)
+    return None
 
 
 def thread_policy():
