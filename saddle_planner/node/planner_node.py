@@ -359,8 +359,9 @@ class PlannerNode(LifecycleNode):
             self.destroy_timer(self._start_timer)
             self._start_timer = None
         if self._ticker is not None and not self._ticker.started:
-            self._ticker.start()
+            # Said first: a SCHED_FIFO tick thread may publish before this thread logs again.
             self.get_logger().info('active: publishing setpoints')
+            self._ticker.start()
 
     @said_if_raised
     def on_deactivate(self, state):
