@@ -150,7 +150,7 @@ def wait_standing(probe, topics, timeout=12.0):
 def assert_still(probe, topics):
     # Setpoints published just before the phase turned to standing may reach the probe after
     # the phase message (no order across topics): let them arrive before measuring.
-    probe.spin_for(0.1)
+    probe.spin_for(0.3)
     topics['com_setpoint'].clear()
     probe.spin_for(0.5)
     messages = topics['com_setpoint']
