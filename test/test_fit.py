@@ -16,8 +16,8 @@ from saddle_planner.gaitlab.fit import fit_subject, scale_to_height
 from saddle_planner.gaitlab.markers import GaitLabError, MAX_GAP, read_markers
 from saddle_planner.model import gait_parameters, SubjectParameters
 from saddle_planner.model.subject import PAPER_SUBJECT
-from saddle_planner.node.parameters import SPECS
 from saddle_planner.parameter_file import load_subject_file
+from saddle_planner.settings import SPECS
 
 LAB = REPO.parent / 'shared' / 'fixtures' / 'gait_lab'
 TALL = load_subject_file(REPO / 'config/subjects/tall_subject.yaml')

@@ -30,9 +30,8 @@ from saddle_planner.bag.reader import Bag
 from saddle_planner.bag.topics import Topic
 from saddle_planner.bag.writer import BagWriter
 from saddle_planner.model import PlannerOptions, StepPlanner
-from saddle_planner.node.parameters import (check_parameter_files, node_fully_qualified_name,
-                                            ParameterFileError, section_applies)
-from saddle_planner.parameter_file import load_subject_file
+from saddle_planner.node.parameters import check_parameter_files, node_fully_qualified_name
+from saddle_planner.parameter_file import load_subject_file, ParameterFileError, section_applies
 from std_msgs.msg import Float64
 
 pytestmark = pytest.mark.ros

@@ -338,12 +338,12 @@ GOOD = (
 @pytest.mark.parametrize('mangle, message', [
     (lambda t: t.replace('      body_height: 1.71', ''), 'subject.body_height: missing'),
     (lambda t: t.replace('body_height: 1.71', 'body_height: 2'),
-     'subject.body_height: expected a float (write 2.0)'),
+     'subject.body_height: expected a float (write 2.0, not 2)'),
     (lambda t: t.replace('rate_hz: 250.0', 'rate_hz: 5000.0'),
      'parameter rate_hz: 5000.0 is out of range; allowed: 1.0 to 1000.0'),
     (lambda t: t.replace('rate_hz: 250.0', 'rate_hx: 250.0'), "unknown parameter 'rate_hx'"),
     (lambda t: t.replace('rate_hz: 250.0', 'rate_hz: 250'),
-     'parameter rate_hz: expected a float (write 250.0)'),
+     'parameter rate_hz: expected a float (write 250.0, not 250)'),
     (lambda t: t.replace('a_y_law', 'x').replace('rate_hz: 250.0', 'a_y_law: "cubic"'),
      "parameter a_y_law: 'cubic' is not allowed; allowed: paper, dimensional"),
 ])

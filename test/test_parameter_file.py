@@ -14,9 +14,9 @@ import pytest
 import rclpy
 from rclpy.node import Node
 from ros_harness import output_once_publishing
-from saddle_planner.node.parameters import check_parameter_files, ParameterFileError
+from saddle_planner.node.parameters import check_parameter_files
 from saddle_planner.parameter_file import (load_subject, MAX_DEPTH, MAX_FILE_BYTES,
-                                           read_parameter_document, resolve)
+                                           ParameterFileError, read_parameter_document, resolve)
 
 DEFAULT_SUBJECT = REPO / 'config' / 'subjects' / 'default.yaml'
 

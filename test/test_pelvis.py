@@ -23,7 +23,7 @@ from saddle_planner.model.legs import (hip_positions, JOINT_ANGLES, leg_points, 
 from saddle_planner.model.profiles import run_profile
 from saddle_planner.model.step import LEFT_PITCH, LEFT_X, RIGHT_PITCH, RIGHT_X
 from saddle_planner.node.fast_cdr import SetpointsCdr
-from saddle_planner.node.parameters import settings_from
+from saddle_planner.settings import settings_from
 from sensor_msgs.msg import JointState
 
 #: (speed m/s, seconds): starts, speeds up and down across the range, stops; 60 s in all.

@@ -195,7 +195,8 @@ def test_the_node_walks_at_0_2_m_s_from_standing_and_back_with_joints(tmp_path):
 
 
 def test_the_readings_parameter_selects_the_papers_model():
-    from saddle_planner.node.parameters import check_parameter_files, settings_from, SPEC_BY_NAME
+    from saddle_planner.node.parameters import check_parameter_files
+    from saddle_planner.settings import settings_from, SPEC_BY_NAME
     subject = {f'subject.{key}': value for key, value in PAPER_SUBJECT.as_dict().items()}
     assert SPEC_BY_NAME['readings'].read_only
     human = settings_from(dict(subject)).planner.gait

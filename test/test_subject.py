@@ -3,7 +3,9 @@
 import pytest
 
 from saddle_planner.model import SubjectError, SubjectParameters
+from saddle_planner.model.subject import SUBJECT_KEYS
 from saddle_planner.parameter_file import load_subject_file
+from saddle_planner.settings import check_value, SPEC_BY_NAME
 
 
 def test_default_file_is_the_embedded_default(repo):
@@ -103,3 +105,47 @@ def test_wildcard_node_name_is_accepted(tmp_path, subject):
     path = tmp_path / 'wild.yaml'
     path.write_text(subject_yaml(subject.as_dict(), node='/**'))
     assert load_subject_file(path) == subject
+
+
+def ros_accepts(spec, value):
+    """Whether rclpy's own range check takes `value` under the descriptor the node declares."""
+    from rclpy.node import Node
+    from rclpy.parameter import Parameter
+    from saddle_planner.node.planner_node import descriptor
+    (allowed,) = descriptor(spec).floating_point_range
+    assert (allowed.from_value, allowed.to_value) == (spec.low, spec.high)
+    # Node's range check reads nothing of a node but the class's tolerance: no DDS needed.
+    return Node._apply_floating_point_range(Node, Parameter(spec.name, value=value),
+                                            allowed).successful
+
+
+def range_accepts(key, value):
+    """Whether the subject check lets `value` of `key` past its range (geometry may still not)."""
+    try:
+        SubjectParameters(**dict(SubjectParameters().as_dict(), **{key.name: value}))
+    except SubjectError as error:
+        return not str(error).startswith(f'{key.name}: {value!r} is out of range')
+    return True
+
+
+@pytest.mark.parametrize('key', [key for key in SUBJECT_KEYS if key.low is not None],
+                         ids=lambda key: key.name)
+def test_the_subject_check_the_node_check_and_ros_agree_at_both_ends(key):
+    """Each bound is in (closed ranges), and a step beyond it is out, for all three checks."""
+    spec = SPEC_BY_NAME[f'subject.{key.name}']
+    assert (spec.low, spec.high, spec.default) == (key.low, key.high, key.default)
+    for bound, outwards in ((key.low, -1.0), (key.high, 1.0)):
+        # Beyond rclpy's tolerance (a relative 1e-6, in which it takes a value as the bound).
+        beyond = bound + outwards * 1e-4 * max(abs(bound), 1.0)
+        for value, accepted in ((bound, True), (beyond, False)):
+            verdicts = (range_accepts(key, value), check_value(spec, value) is None,
+                        ros_accepts(spec, value))
+            assert verdicts == (accepted,) * 3, (key.name, value, verdicts)
+
+
+def test_body_height_at_its_lower_bound_loads_as_ros_accepts_it():
+    """Once passed by ROS and refused by the subject check (which was open at 0.5)."""
+    spec = SPEC_BY_NAME['subject.body_height']
+    assert ros_accepts(spec, 0.5) and check_value(spec, 0.5) is None
+    values = dict(SubjectParameters().as_dict(), body_height=0.5)
+    assert SubjectParameters.from_mapping(values).body_height == 0.5

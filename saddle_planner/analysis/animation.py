@@ -368,7 +368,7 @@ def session_walk(bag_path, subject=None):
     if subject is None:
         record = bag.metadata.get('saddle_planner') or {}
         try:
-            from ..node.parameters import settings_from
+            from ..settings import settings_from
             subject = settings_from(json.loads(record['parameters'])).subject
         except (KeyError, ValueError, TypeError):
             from ..model import SubjectParameters

@@ -15,7 +15,7 @@ from ..model import StepPlanner
 from ..model.frames import quaternion_pelvis, quaternion_pitch
 from ..model.legs import JOINT_ANGLES, PELVIS_ANGLES, PELVIS_CENTRE
 from ..model.step import COM_X, LEFT_PITCH, LEFT_X, RIGHT_PITCH, RIGHT_X
-from ..node.parameters import settings_from
+from ..settings import settings_from
 
 #: Each setpoint topic: its first position channel and its pitch channel (None: the CoM;
 #: PELVIS: the pelvis's tilt, list and rotation, compared as angles_rad).

@@ -13,9 +13,11 @@ import math
 import numpy as np
 from scipy.optimize import brentq
 
-from .subject import SubjectParameters
+from .subject import DOUBLE_SUPPORT_STANCE, float_problem, SubjectParameters
 
+#: Standard gravity (m/s^2, CGPM 1901): the acceleration margin's g.
 GRAVITY = 9.80665
+#: A_y laws (eq. 3): see GaitOptions.a_y_law.
 A_Y_LAWS = ('paper', 'dimensional')
 #: Shapes of eq. 8's branches: 'smooth' (C2 quintic, the default) or 'paper' (half cosines).
 COM_HEIGHT_LAWS = ('smooth', 'paper')
@@ -36,6 +38,13 @@ LINE_LIMIT = 0.8
 #: Shortest swing half (toe-off to mid-swing) as a share of the step, below which the trailing
 #: foot could not be brought level with the support foot.
 MIN_LIFT_PHASE = 0.05
+#: GaitOptions.acceleration_margin's range (closed, subject.out_of_range): 0.9 leaves only gaits
+#: whose CoM falls at under 0.1 g; at 1 none would be feasible.
+ACCELERATION_MARGINS = (0.0, 0.9)
+#: Heel strike t_HS0 is solved to this (s): far below any sample period (1 ms at 1 kHz).
+HEEL_STRIKE_TOLERANCE = 1e-12
+#: Steady gaits kept by gait_parameters' cache, by (subject, speed, options).
+GAIT_CACHE_SIZE = 4096
 
 
 class InfeasibleGait(ValueError):
@@ -75,10 +84,9 @@ class GaitOptions:
             raise ValueError(
                 f'com_height_law: {self.com_height_law!r} is not a known law; allowed: '
                 f'{", ".join(COM_HEIGHT_LAWS)}')
-        margin = self.acceleration_margin
-        if isinstance(margin, bool) or not isinstance(margin, float) or not 0.0 <= margin < 1.0:
-            raise ValueError(
-                f'acceleration_margin: {margin!r} is out of range; allowed: a float in [0, 1)')
+        problem = float_problem(self.acceleration_margin, *ACCELERATION_MARGINS)
+        if problem:
+            raise ValueError(f'acceleration_margin: {problem}')
 
 
 @dataclass(frozen=True)
@@ -172,7 +180,7 @@ def sway_amplitudes(subject, speed, width, length, options):
     return a_y, soft_limit(min(law, a_y), LINE_KNEE * line_bound, LINE_LIMIT * line_bound)
 
 
-@functools.lru_cache(maxsize=4096)
+@functools.lru_cache(maxsize=GAIT_CACHE_SIZE)
 def gait_parameters(subject: SubjectParameters, speed: float,
                     options: GaitOptions = GaitOptions()) -> GaitParameters:
     """Return the steady gait at `speed` (m/s), or raise InfeasibleGait naming the reason."""
@@ -199,7 +207,7 @@ def gait_parameters(subject: SubjectParameters, speed: float,
         return width * speed * t - reach * (half_width
                                             - a_line * math.cos(math.pi * t / step_time))
 
-    t_hs0 = brentq(heel_strike_residual, 0.0, step_time, xtol=1e-12)
+    t_hs0 = brentq(heel_strike_residual, 0.0, step_time, xtol=HEEL_STRIKE_TOLERANCE)
     if not 0.0 < t_hs0 < step_time / 2.0:
         raise InfeasibleGait(
             f'speed {speed:.3f} m/s: heel strike at {t_hs0:.4f} s leaves no double support in '
@@ -248,10 +256,10 @@ def gait_parameters(subject: SubjectParameters, speed: float,
         # Toe-off from the subject's stance fraction (docs/model.md, "Toe-off"): double
         # support per step is (2 stance - 1) t_Step after eq. 6's heel strike.
         stance = subject.stance_fraction(speed)
-        if not stance > 0.5:
+        if not stance > DOUBLE_SUPPORT_STANCE:
             raise InfeasibleGait(
                 f"speed {speed:.3f} m/s: the subject's stance fraction {stance:.3f} leaves no "
-                f'double support (walking needs more than 0.5)')
+                f'double support (walking needs more than {DOUBLE_SUPPORT_STANCE})')
         toe_off_time = t_hs0 + (2.0 * stance - 1.0) * step_time
     stance = (step_time - t_hs0 + toe_off_time) / (2.0 * step_time)
     if not toe_off_time <= step_time * (1.0 - MIN_LIFT_PHASE):

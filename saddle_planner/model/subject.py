@@ -6,6 +6,11 @@ fractions of the body height, as the paper does, so that a subject file only cha
 measured. The defaults are a typical adult of h = 1.71 m: the paper's virtual subject's body
 with speed laws fitted to published normative gait data (analysis/typical_adult.py,
 docs/model.md section 7); the paper's own subject is PAPER_SUBJECT.
+
+SUBJECT_KEYS is the one table of subject parameters: each key's name, default, meaning, unit
+and range, and its reader (SubjectKey.problem). SubjectParameters' fields, the node's
+`subject.*` parameters with their ROS descriptors, the check of a subject file and the README's
+parameter table are all made from it (saddle_planner/settings.py).
 """
 
 from dataclasses import dataclass, fields
@@ -16,90 +21,221 @@ PAPER_SPEEDS = (0.6, 2.2)
 #: The speeds the planner looks for a gait in (m/s): from exoskeleton walking (0.1 m/s) to
 #: beyond the walk-run transition (about 2.0-2.2 m/s), so that the limit found is the model's.
 SPEED_SPAN = (0.1, 2.5)
+#: The least value of a key that must be positive (a length, a ratio of h, a gain): every range
+#: is closed (out_of_range), so "above 0" is written as at least a millimetre, a thousandth of h.
+POSITIVE = 0.001
+#: A stance share of half the gait cycle or less leaves no double support: not a walk. A subject
+#: whose law gives one at some speed is loaded, and that speed is infeasible (gait.py).
+DOUBLE_SUPPORT_STANCE = 0.5
+#: Stance shares a subject's law may give over the checked speeds (open): people walk with about
+#: 0.56 to 0.75 (the bundled norms, 0.2 to 2.2 m/s); outside these the law is mistyped (a sign,
+#: a unit), not a walk.
+STANCE_FRACTION_BOUNDS = (0.3, 0.9)
+#: Toe-off pitches (heel up, rad) a subject's law may give over the checked speeds (open): a
+#: heel that rises, and below 1.4 rad (80 deg), above any walk's (the default's law gives 70 deg
+#: at 2.2 m/s): a larger one is a mistyped law.
+TOE_OFF_PITCH_BOUNDS = (0.0, 1.4)
+#: Heel-strike pitches (toe up, rad) a law may give are below this in size: pi/4 (45 deg), above
+#: any walk's (the default's law gives 25 deg at 2.2 m/s): a larger one is a mistyped law.
+HEEL_STRIKE_ANGLE_LIMIT = math.pi / 4.0
+#: The peak heel height in swing must clear the toe clearance plus a foot pitched heel up with
+#: this sine (about 11.5 deg): heel = toe + 2 d sin(pitch) (docs/model.md section 5, swing).
+SWING_PITCH_SINE = 0.2
+#: The joints with a range of motion, each a `<joint>_min` and `<joint>_max` key (rad).
+RANGE_OF_MOTION_JOINTS = ('hip_flexion', 'hip_abduction', 'knee_flexion', 'ankle_dorsiflexion')
 
 
 class SubjectError(ValueError):
     """A subject parameter is missing, unknown, of the wrong type or out of range."""
 
 
-@dataclass(frozen=True)
-class SubjectParameters:
-    """Body geometry and gait regressions of one subject (see docs/model.md, eq. 1 and 2)."""
+def shown(value, limit=60):
+    """Return repr(value), shortened for an error message if it is long."""
+    text = repr(value)
+    if len(text) <= limit:
+        return text
+    return f'{text[:limit]}... ({len(value) if isinstance(value, str) else len(text)} characters)'
 
-    name: str = 'typical_adult'
-    #: h: body height (m).
-    body_height: float = 1.71
-    #: d: distance of the foot's centre of rotation from the heel and from the metatarsus (m).
-    foot_cor_distance: float = 0.0921
-    #: L_P0 / h: maximum pendulum (CoR to CoM) length over body height.
-    pendulum_length_ratio: float = 0.5943
-    #: d_xAH / h: ankle joint ahead of the heel, over body height.
-    ankle_heel_distance_ratio: float = 0.0253
-    #: d_zA / h: ankle joint above the sole, over body height.
-    ankle_height_ratio: float = 0.039
-    #: d_SW = slope * v + intercept (m): step width.
-    step_width_slope: float = -0.009149
-    step_width_intercept: float = 0.1072
-    #: Mediolateral CoM amplitude over the paper's law A_y (eq. 3; 1: the paper's).
-    lateral_sway_gain: float = 1.7
-    #: d_SL = slope * v^exponent + intercept (m); the paper's line 2 (0.09399 v + 0.1624) has
-    #: exponent 1. People's step length grows as a power of speed (about its square root) down
-    #: to very slow walking; the default's 0.3 is fitted (docs/model.md, section 7).
-    step_length_slope: float = 0.872
-    step_length_intercept: float = -0.2592
-    step_length_exponent: float = 0.3
-    #: theta_MaxHS = slope * v + intercept (rad): the paper's -1.162 v + 9.198 degrees.
-    heel_strike_angle_slope: float = 0.1131
-    heel_strike_angle_intercept: float = 0.189
-    #: Stance share of the gait cycle = slope * v + intercept; fixes toe-off (docs/model.md,
-    #: "Toe-off"). Default fitted to the bundled norms (saddle_planner/norms).
-    stance_fraction_slope: float = -0.079
-    stance_fraction_intercept: float = 0.6945
-    #: Below slow_walking_speed the stance line continues with this slope (docs/model.md,
-    #: "Slow walking"): people's stance and double support bend upward there.
-    stance_fraction_slow_slope: float = -0.3644
-    #: The speed below which the slow stance slope applies (m/s): the inflection of the
-    #: temporal gait measures that Smith & Lemaire 2018 report at 0.5 m/s.
-    slow_walking_speed: float = 0.5
-    #: Foot pitch at toe-off, heel up (rad) = slope * v + intercept: the bundled norms'
-    #: 48 / 53 / 62 deg at 0.9 / 1.3 / 1.7 m/s, fitted (docs/model.md, "Foot pitch").
-    toe_off_pitch_slope: float = 0.305433
-    toe_off_pitch_intercept: float = 0.551189
-    #: Peak heel height in swing over body height (the bundled norms: 0.120 h).
-    swing_heel_height_ratio: float = 0.120
-    #: Toe (metatarsus) clearance at mid-swing, the swing's lowest toe height (m): 1.3 cm, the
-    #: mean of the bundled gait-lab strides (2nd metatarsal head), inside both bundled bands.
-    swing_clearance: float = 0.013
-    #: Legs (docs/model.md, section 6): thigh (hip to knee) and shank (knee to ankle) over h,
-    #: Winter 2009, Table 4.1 (after Drillis & Contini 1966): 0.245 h and 0.246 h.
-    thigh_length_ratio: float = 0.245
-    shank_length_ratio: float = 0.246
-    #: Distance between the hip joint centres over h (0.1 h = 0.171 m at 1.71 m; Harrington et
-    #: al. 2007's adult hip joint centre widths).
-    hip_width_ratio: float = 0.1
-    #: Hip joint centres below the CoM over h, nominal: the pelvis is solved for the legs and may
-    #: move 0.035 h from here (docs/model.md, section 6); Winter's hip height (0.530 h) under
-    #: the model's CoM (0.593 h) would be 0.063 h, inside that slack.
-    hip_drop_ratio: float = 0.076
-    #: Ranges of motion (rad), AAOS normal values (Greene & Heckman 1994): hip 30 deg extension
-    #: to 120 deg flexion, 30 deg adduction to 45 deg abduction, knee 5 deg hyperextension to
-    #: 135 deg flexion, ankle 50 deg plantarflexion; dorsiflexion 25 deg, between AAOS's 20
-    #: (passive, knee straight, unloaded) and the 35-45 deg adults reach loaded (weight-bearing
-    #: lunge, Bennell et al. 1998, Aust J Physiother 44:175): the default's steady walks ask at
-    #: most 20.1 deg and its speed changes 20.3 (docs/model.md section 6), and a fitted
-    #: person's laws a few degrees more.
-    hip_flexion_min: float = -0.523599
-    hip_flexion_max: float = 2.094395
-    hip_abduction_min: float = -0.523599
-    hip_abduction_max: float = 0.785398
-    knee_flexion_min: float = -0.087266
-    knee_flexion_max: float = 2.356194
-    ankle_dorsiflexion_min: float = -0.872665
-    ankle_dorsiflexion_max: float = 0.436332
+
+def out_of_range(value, low, high, unit=''):
+    """
+    Return why `value` is outside low to high, or None: the one range rule of every parameter.
+
+    Closed at both ends, as the ROS FloatingPointRange and IntegerRange the node declares its
+    parameters with are: a bound accepted here is accepted by ROS, and the reverse.
+    """
+    if low <= value <= high:
+        return None
+    return f'{value!r} is out of range; allowed: {low!r} to {high!r}' + (
+        f' {unit}' if unit else '')
+
+
+def float_problem(value, low=None, high=None, unit=''):
+    """Return what is wrong with `value` as a finite float in low to high (None: nothing)."""
+    if isinstance(value, bool) or not isinstance(value, float):
+        hint = f' (write {float(value)!r}, not {value!r})' if isinstance(value, int) and \
+            not isinstance(value, bool) else ''
+        return f'expected a float{hint}, got {type(value).__name__} {shown(value)}'
+    if not math.isfinite(value):
+        return f'expected a finite float, got {value!r}'
+    return None if low is None else out_of_range(value, low, high, unit)
+
+
+@dataclass(frozen=True)
+class SubjectKey:
+    """One subject parameter: the model's field and the node's `subject.<name>` come from it."""
+
+    name: str
+    #: A float, or a str (the subject's name).
+    default: object
+    #: What it is, for the ROS descriptor and the README (the unit is added).
+    meaning: str
+    #: SI unit of the value; '' for a ratio or a pure number.
+    unit: str = ''
+    #: The allowed range, closed at both ends (out_of_range); None for a string.
+    low: float = None
+    high: float = None
+    #: Longest string accepted (characters).
+    max_length: int = 128
+
+    @property
+    def description(self):
+        """Return the meaning with its unit: the descriptor's and the README's text."""
+        return f'{self.meaning} ({self.unit})' if self.unit else self.meaning
+
+    def problem(self, value):
+        """Return what is wrong with `value` for this key, or None: the one reader of a value."""
+        if not isinstance(self.default, str):
+            return float_problem(value, self.low, self.high, self.unit)
+        if not isinstance(value, str) or not value:
+            return f'expected a non-empty string, got {type(value).__name__} {shown(value)}'
+        if len(value) > self.max_length:
+            return (f'{shown(value)} is too long; allowed: at most {self.max_length} '
+                    f'characters')
+        return None
+
+
+def _range_of_motion(joint, lowest, highest):
+    """Return the `<joint>_min` and `<joint>_max` keys (rad)."""
+    words = joint.replace('_', ' ')
+    return tuple(SubjectKey(f'{joint}_{end}', default, f'{word} {words} the legs may be asked for',
+                            'rad', -math.pi, math.pi)
+                 for end, word, default in (('min', 'lowest', lowest),
+                                            ('max', 'highest', highest)))
+
+
+#: Every subject parameter, in the order of a subject file.
+SUBJECT_KEYS = (
+    SubjectKey('name', 'typical_adult', 'subject name, for logs and diagnostics'),
+    SubjectKey('body_height', 1.71, 'h: body height', 'm', 0.5, 2.5),
+    # d: the foot's centre of rotation from the heel and from the metatarsus.
+    SubjectKey('foot_cor_distance', 0.0921, 'd: foot CoR to the heel and to the metatarsus',
+               'm', POSITIVE, 0.2),
+    SubjectKey('pendulum_length_ratio', 0.5943,
+               'L_P0 / h: maximum pendulum (CoR to CoM) length over h', '', POSITIVE, 1.0),
+    SubjectKey('ankle_heel_distance_ratio', 0.0253, 'd_xAH / h: ankle ahead of the heel, over h',
+               '', POSITIVE, 0.2),
+    SubjectKey('ankle_height_ratio', 0.039, 'd_zA / h: ankle above the sole, over h', '',
+               POSITIVE, 0.2),
+    SubjectKey('step_width_slope', -0.009149, 'd_SW = slope v + intercept: slope', 's', -1.0,
+               1.0),
+    # The width itself must be positive over the checked speeds (_check_geometry).
+    SubjectKey('step_width_intercept', 0.1072, 'd_SW = slope v + intercept: intercept', 'm',
+               -0.5, 3.0),
+    # Over the paper's law A_y (eq. 3; 1: the paper's).
+    SubjectKey('lateral_sway_gain', 1.7, "mediolateral CoM amplitude over the paper's A_y law",
+               '', POSITIVE, 5.0),
+    # The paper's line 2 (0.09399 v + 0.1624) has exponent 1. People's step length grows as a
+    # power of speed (about its square root) down to very slow walking; the default's 0.3 is
+    # fitted (docs/model.md, section 7).
+    SubjectKey('step_length_slope', 0.872, 'd_SL = slope v^exponent + intercept: slope',
+               'm (s/m)^exponent', -2.0, 2.0),
+    SubjectKey('step_length_intercept', -0.2592, 'd_SL = slope v^exponent + intercept: intercept',
+               'm', -2.0, 2.0),
+    SubjectKey('step_length_exponent', 0.3,
+               "d_SL = slope v^exponent + intercept: exponent (1: the paper's line)", '', 0.2,
+               1.0),
+    # theta_MaxHS: the paper's -1.162 v + 9.198 degrees.
+    SubjectKey('heel_strike_angle_slope', 0.1131, 'theta_MaxHS = slope v + intercept: slope',
+               'rad s/m', -1.0, 1.0),
+    SubjectKey('heel_strike_angle_intercept', 0.189,
+               'theta_MaxHS = slope v + intercept: intercept', 'rad', -0.8, 0.8),
+    # The stance share fixes toe-off (docs/model.md, "Toe-off"); the default is fitted to the
+    # bundled norms (saddle_planner/norms).
+    SubjectKey('stance_fraction_slope', -0.079,
+               'stance share of the cycle = slope v + intercept: slope', 's/m', -0.5, 0.5),
+    SubjectKey('stance_fraction_intercept', 0.6945,
+               'stance share of the cycle = slope v + intercept: intercept', '', POSITIVE, 1.0),
+    # Below slow_walking_speed the stance line continues with this slope (docs/model.md, "Slow
+    # walking"): people's stance and double support bend upward there.
+    SubjectKey('stance_fraction_slow_slope', -0.3644,
+               'stance share: its slope below slow_walking_speed', 's/m', -1.0, 0.5),
+    # The inflection of the temporal gait measures that Smith & Lemaire 2018 report at 0.5 m/s.
+    SubjectKey('slow_walking_speed', 0.5, 'speed below which the slow stance slope applies',
+               'm/s', 0.1, 1.5),
+    # Heel up: the bundled norms' 48 / 53 / 62 deg at 0.9 / 1.3 / 1.7 m/s, fitted
+    # (docs/model.md, "Foot pitch").
+    SubjectKey('toe_off_pitch_slope', 0.305433,
+               'foot pitch at toe-off = slope v + intercept: slope', 'rad s/m', -1.0, 1.0),
+    SubjectKey('toe_off_pitch_intercept', 0.551189,
+               'foot pitch at toe-off = slope v + intercept: intercept', 'rad', -1.5, 1.5),
+    # The bundled norms: 0.120 h.
+    SubjectKey('swing_heel_height_ratio', 0.120, 'peak heel height in swing over h', '',
+               POSITIVE, 0.3),
+    # 1.3 cm: the mean of the bundled gait-lab strides (2nd metatarsal head), inside both
+    # bundled bands.
+    SubjectKey('swing_clearance', 0.013,
+               'toe (metatarsus) clearance at mid-swing, its lowest in swing', 'm', POSITIVE,
+               0.2),
+    # Legs (docs/model.md, section 6): Winter 2009, Table 4.1 (after Drillis & Contini 1966):
+    # 0.245 h and 0.246 h.
+    SubjectKey('thigh_length_ratio', 0.245, 'thigh (hip to knee joint) over h', '', POSITIVE,
+               0.5),
+    SubjectKey('shank_length_ratio', 0.246, 'shank (knee to ankle joint) over h', '', POSITIVE,
+               0.5),
+    # 0.1 h = 0.171 m at 1.71 m: Harrington et al. 2007's adult hip joint centre widths.
+    SubjectKey('hip_width_ratio', 0.1, 'distance between the hip joint centres over h', '',
+               POSITIVE, 0.3),
+    # Nominal: the pelvis is solved for the legs and may move 0.035 h from here (docs/model.md,
+    # section 6); Winter's hip height (0.530 h) under the model's CoM (0.593 h) would be
+    # 0.063 h, inside that slack.
+    SubjectKey('hip_drop_ratio', 0.076, 'hip joint centres below the CoM over h', '', -0.2, 0.3),
+    # Ranges of motion, AAOS normal values (Greene & Heckman 1994): hip 30 deg extension to
+    # 120 deg flexion, 30 deg adduction to 45 deg abduction, knee 5 deg hyperextension to
+    # 135 deg flexion, ankle 50 deg plantarflexion; dorsiflexion 25 deg, between AAOS's 20
+    # (passive, knee straight, unloaded) and the 35-45 deg adults reach loaded (weight-bearing
+    # lunge, Bennell et al. 1998, Aust J Physiother 44:175): the default's steady walks ask at
+    # most 20.1 deg and its speed changes 20.3 (docs/model.md section 6), and a fitted person's
+    # laws a few degrees more.
+    *_range_of_motion('hip_flexion', -0.523599, 2.094395),
+    *_range_of_motion('hip_abduction', -0.523599, 0.785398),
+    *_range_of_motion('knee_flexion', -0.087266, 2.356194),
+    *_range_of_motion('ankle_dorsiflexion', -0.872665, 0.436332),
+)
+SUBJECT_KEY_BY_NAME = {key.name: key for key in SUBJECT_KEYS}
+
+
+def _fields_from_the_table(cls):
+    """Make `cls` a frozen dataclass with one field per SUBJECT_KEYS entry, in its order."""
+    cls.__annotations__ = {key.name: type(key.default) for key in SUBJECT_KEYS}
+    for key in SUBJECT_KEYS:
+        setattr(cls, key.name, key.default)
+    return dataclass(frozen=True)(cls)
+
+
+@_fields_from_the_table
+class SubjectParameters:
+    """
+    Body geometry and gait regressions of one subject (see docs/model.md, eq. 1 and 2).
+
+    One field per SUBJECT_KEYS entry, named, defaulted and checked as the table says.
+    """
 
     def __post_init__(self):
-        _check_types(self)
-        _check_ranges(self)
+        for key in SUBJECT_KEYS:
+            problem = key.problem(getattr(self, key.name))
+            if problem:
+                raise SubjectError(f'{key.name}: {problem}')
         _check_geometry(self)
 
     # Derived body constants (eq. 2 block, with the readings of docs/model.md).
@@ -204,74 +340,9 @@ class SubjectParameters:
             raise SubjectError(f'{where}.{error}') from None
 
 
-# Allowed open/closed ranges of each numeric parameter: (low, high, what is allowed).
-RANGES = {
-    'body_height': (0.5, 2.5, 'a body height in metres, 0.5 < h <= 2.5'),
-    'foot_cor_distance': (0.0, 0.2, 'a length in metres, 0 < d <= 0.2'),
-    'pendulum_length_ratio': (0.0, 1.0, 'a fraction of body height, 0 < ratio < 1'),
-    'ankle_heel_distance_ratio': (0.0, 0.2, 'a fraction of body height, 0 < ratio <= 0.2'),
-    'ankle_height_ratio': (0.0, 0.2, 'a fraction of body height, 0 < ratio <= 0.2'),
-    'step_width_slope': (-1.0, 1.0, 'a slope in s, -1 < slope < 1'),
-    'step_width_intercept': (-0.5, 3.0, 'a width in metres at v = 0, -0.5 < width <= 3 (the '
-                             'width itself must be positive over the validated speeds)'),
-    'lateral_sway_gain': (0.0, 5.0, "a factor on the paper's A_y, 0 < gain <= 5"),
-    'step_length_slope': (-2.0, 2.0, 'a slope in s, -2 < slope < 2'),
-    'step_length_intercept': (-2.0, 2.0, 'a length in metres, -2 < length < 2'),
-    'step_length_exponent': (0.2, 1.0, 'an exponent of speed, 0.2 < exponent <= 1 (1: the '
-                             "paper's straight line)"),
-    'heel_strike_angle_slope': (-1.0, 1.0, 'a slope in rad s/m, -1 < slope < 1'),
-    'heel_strike_angle_intercept': (-0.8, 0.8, 'an angle in radians, -0.8 < angle < 0.8'),
-    'stance_fraction_slope': (-0.5, 0.5, 'a slope in s/m, -0.5 < slope <= 0.5'),
-    'stance_fraction_intercept': (0.0, 1.0, 'a fraction of the gait cycle, 0 < stance <= 1'),
-    'stance_fraction_slow_slope': (-1.0, 0.5, 'a slope in s/m, -1 < slope <= 0.5'),
-    'slow_walking_speed': (0.1, 1.5, 'a speed in m/s, 0.1 < speed <= 1.5'),
-    'toe_off_pitch_slope': (-1.0, 1.0, 'a slope in rad s/m, -1 < slope <= 1'),
-    'toe_off_pitch_intercept': (-1.5, 1.5, 'an angle in radians, -1.5 < angle <= 1.5'),
-    'swing_heel_height_ratio': (0.0, 0.3, 'a fraction of body height, 0 < ratio <= 0.3'),
-    'swing_clearance': (0.0, 0.2, 'a height in metres, 0 < clearance <= 0.2'),
-    'thigh_length_ratio': (0.0, 0.5, 'a fraction of body height, 0 < ratio <= 0.5'),
-    'shank_length_ratio': (0.0, 0.5, 'a fraction of body height, 0 < ratio <= 0.5'),
-    'hip_width_ratio': (0.0, 0.3, 'a fraction of body height, 0 < ratio <= 0.3'),
-    'hip_drop_ratio': (-0.2, 0.3, 'a fraction of body height, -0.2 < ratio <= 0.3'),
-    'hip_flexion_min': (-math.pi, math.pi, 'an angle in radians, -pi < angle <= pi'),
-    'hip_flexion_max': (-math.pi, math.pi, 'an angle in radians, -pi < angle <= pi'),
-    'hip_abduction_min': (-math.pi, math.pi, 'an angle in radians, -pi < angle <= pi'),
-    'hip_abduction_max': (-math.pi, math.pi, 'an angle in radians, -pi < angle <= pi'),
-    'knee_flexion_min': (-math.pi, math.pi, 'an angle in radians, -pi < angle <= pi'),
-    'knee_flexion_max': (-math.pi, math.pi, 'an angle in radians, -pi < angle <= pi'),
-    'ankle_dorsiflexion_min': (-math.pi, math.pi, 'an angle in radians, -pi < angle <= pi'),
-    'ankle_dorsiflexion_max': (-math.pi, math.pi, 'an angle in radians, -pi < angle <= pi'),
-}
-
-
-def _check_types(subject: SubjectParameters) -> None:
-    for f in fields(subject):
-        value = getattr(subject, f.name)
-        if f.type is str or f.type == 'str':
-            if not isinstance(value, str) or not value:
-                raise SubjectError(
-                    f'{f.name}: expected a non-empty string, got {type(value).__name__} '
-                    f'{value!r}')
-            continue
-        if isinstance(value, bool) or not isinstance(value, float):
-            hint = f' (write {float(value)!r}, not {value!r})' if (
-                isinstance(value, int) and not isinstance(value, bool)) else ''
-            raise SubjectError(
-                f'{f.name}: expected a float{hint}, got {type(value).__name__} {value!r}')
-        if not math.isfinite(value):
-            raise SubjectError(f'{f.name}: expected a finite float, got {value!r}')
-
-
-def _check_ranges(subject: SubjectParameters) -> None:
-    for name, (low, high, allowed) in RANGES.items():
-        value = getattr(subject, name)
-        if not low < value <= high:
-            raise SubjectError(f'{name}: {value!r} is out of range; allowed: {allowed}')
-
-
 def _check_geometry(subject: SubjectParameters) -> None:
     """Reject geometry that cannot close anywhere in the validated speed range."""
-    for joint in ('hip_flexion', 'hip_abduction', 'knee_flexion', 'ankle_dorsiflexion'):
+    for joint in RANGE_OF_MOTION_JOINTS:
         low, high = getattr(subject, f'{joint}_min'), getattr(subject, f'{joint}_max')
         if not low < high:
             raise SubjectError(
@@ -303,26 +374,29 @@ def _check_geometry(subject: SubjectParameters) -> None:
                 f'({width / 2.0:.4f} m) with the ankle offset leaves no leg under a '
                 f'pendulum of {reach:.4f} m; allowed: (d_SW/2)^2 + d_xA^2 + d_zA^2 < L_P0^2')
         stance = subject.stance_fraction(speed)
-        if not 0.3 < stance < 0.9:
+        low, high = STANCE_FRACTION_BOUNDS
+        if not low < stance < high:
             raise SubjectError(
                 f'stance_fraction_slope: the stance fraction at {speed} m/s is {stance:.4f}; '
-                f'allowed: between 0.3 and 0.9 over {checked} m/s (speeds where it is '
-                f'0.5 or less, with no double support, are infeasible)')
+                f'allowed: between {low} and {high} over {checked} m/s (speeds where it is '
+                f'{DOUBLE_SUPPORT_STANCE} or less, with no double support, are infeasible)')
         pitch = subject.toe_off_pitch(speed)
-        if not 0.0 < pitch < 1.4:
+        low, high = TOE_OFF_PITCH_BOUNDS
+        if not low < pitch < high:
             raise SubjectError(
                 f'toe_off_pitch_slope: the toe-off pitch at {speed} m/s is {pitch:.4f} rad; '
-                f'allowed: between 0 and 1.4 rad (80 deg) over {checked} m/s')
-        if abs(subject.heel_strike_angle(speed)) >= math.pi / 4.0:
+                f'allowed: between {low:g} and {high:g} rad ({math.degrees(high):.0f} deg) '
+                f'over {checked} m/s')
+        if abs(subject.heel_strike_angle(speed)) >= HEEL_STRIKE_ANGLE_LIMIT:
             raise SubjectError(
                 f'heel_strike_angle_slope: the heel-strike angle at {speed} m/s is '
                 f'{subject.heel_strike_angle(speed):.4f} rad; allowed: below pi/4')
     heel_lift = subject.swing_heel_height
-    if heel_lift <= subject.swing_clearance + 2.0 * subject.foot_cor_distance * 0.2:
+    if heel_lift <= subject.swing_clearance + 2.0 * subject.foot_cor_distance * SWING_PITCH_SINE:
         raise SubjectError(
             f'swing_heel_height_ratio: a peak heel height of {heel_lift:.4f} m does not clear the '
             f'toe clearance {subject.swing_clearance!r} m plus a pitched foot; allowed: '
-            f'ratio * h > swing_clearance + 0.4 d')
+            f'ratio * h > swing_clearance + {2.0 * SWING_PITCH_SINE:g} d')
 
 
 #: The paper's virtual subject (the mean of its 12 adults, h = 1.71 m): the regressions of its

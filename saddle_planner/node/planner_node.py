@@ -32,7 +32,6 @@ from . import health, realtime
 from .command_gate import CommandGate, FLOODED
 from .fast_cdr import JointStateCdr, JointTrajectoryCdr, SetpointsCdr
 from .messages import gait_markers, planned_path, trajectory_points
-from .parameters import check_value, settings_from, SPEC_BY_NAME, SPECS
 from .plan_ahead import PlanAhead
 from .ticker import Ticker
 from .. import __version__, session
@@ -43,6 +42,7 @@ from ..model.legs import JOINT_ANGLES, JOINT_VELOCITIES
 from ..model.planner import Playhead
 from ..model.step import CYCLE, SPEED
 from ..session import message_class, NODE_NAME
+from ..settings import check_value, settings_from, SPEC_BY_NAME, SPECS
 
 HOUSEKEEPING_HZ = 20.0
 #: Run-time parameters the planner itself applies (the others: Settings fields and diagnostics.*).

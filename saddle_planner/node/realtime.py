@@ -15,10 +15,9 @@ import ctypes
 import errno
 import os
 
-MCL_CURRENT, MCL_FUTURE = 1, 2
+from ..settings import DEFAULT_PRIORITY
 
-#: SCHED_FIFO priority tried by default for the tick thread (ros2_control's default, 50).
-DEFAULT_PRIORITY = 50
+MCL_CURRENT, MCL_FUTURE = 1, 2
 
 
 def planning_priority(tick_priority):
