@@ -18,7 +18,7 @@ from ..model.gait import A_Y_LAWS, COM_HEIGHT_LAWS, READINGS
 from ..model.legs import DEFAULT_JOINT_NAMES, JOINT_ANGLES, PELVIS_CENTRE
 from ..model.profiles import ProfileError, read_profile, run_profile
 from ..model.step import CHANNELS, PHASE_NAMES, SPEED
-from ..model.subject import PAPER_SUBJECT
+from ..model.subject import PAPER_SUBJECT, SUBJECT_KEY_BY_NAME
 
 DEFAULT_SPEEDS = '0.6,1.0,1.4,1.8,2.2'
 #: The pelvis centre (m) and the joint angles (rad) follow, named as the node's default joint
@@ -265,7 +265,7 @@ def command_compare(args):
 def _check_fit_outputs(args):
     """Refuse, before reading any trial, a name or an output the fit could not honour."""
     import os
-    from ..node.parameters import check_value, SPEC_BY_NAME
+    from ..settings import check_value, SPEC_BY_NAME
     if args.name is not None:
         problem = check_value(SPEC_BY_NAME['subject.name'], args.name)
         if problem is None and (not args.name.strip() or
@@ -296,9 +296,10 @@ def command_fit(args):
     from ..gaitlab.fit import fit_subject, scale_to_height, subject_yaml
     from ..gaitlab.markers import read_markers
     from ..gaitlab.parameters_csv import read_parameters
-    if not (math.isfinite(args.height) and 0.5 < args.height <= 2.5):
-        raise UsageError(f'--height: {args.height!r}; allowed: a body height in metres, '
-                         f'0.5 < h <= 2.5')
+    height = SUBJECT_KEY_BY_NAME['body_height']
+    if height.problem(args.height):
+        raise UsageError(f'--height: {args.height!r}; allowed: {height.meaning}, '
+                         f'{height.low} to {height.high} {height.unit}')
     if args.belt_speed is not None and not (math.isfinite(args.belt_speed)
                                             and 0.1 <= args.belt_speed <= 3.0):
         raise UsageError(f'--belt-speed: {args.belt_speed!r}; allowed: 0.1 to 3.0 m/s')
@@ -479,12 +480,13 @@ def build_parser():
         sub.add_argument('--subject', metavar='FILE',
                          help='subject parameter YAML (default: the embedded typical adult; '
                               "with --readings paper, the paper's subject)")
-        sub.add_argument('--readings', choices=READINGS, default='human',
+        sub.add_argument('--readings', choices=READINGS, default=GaitOptions.readings,
                          help='human (default: follow people where the paper is silent) or '
                               "paper (the paper's model alone, to reproduce its results)")
-        sub.add_argument('--a-y-law', choices=A_Y_LAWS, default='paper',
-                         help='mediolateral amplitude law (default: paper)')
-        sub.add_argument('--com-height-law', choices=COM_HEIGHT_LAWS, default=None,
+        sub.add_argument('--a-y-law', choices=A_Y_LAWS, default=GaitOptions.a_y_law,
+                         help=f'mediolateral amplitude law (default: {GaitOptions.a_y_law})')
+        sub.add_argument('--com-height-law', choices=COM_HEIGHT_LAWS,
+                         default=GaitOptions.com_height_law,
                          help='vertical CoM shape, eq. 8 (default: smooth; paper with '
                               '--readings paper)')
 
