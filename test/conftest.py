@@ -18,6 +18,14 @@ os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 from saddle_planner.model import SubjectParameters  # noqa: E402
 
 
+def pytest_collection_modifyitems(items):
+    """Mark each test `unit` or `integration` by its folder, so `-m unit` selects the fast ones."""
+    for item in items:
+        parts = pathlib.Path(str(item.fspath)).relative_to(REPO / 'test').parts
+        if parts[0] in ('unit', 'integration'):
+            item.add_marker(parts[0])
+
+
 @pytest.fixture
 def subject():
     return SubjectParameters()
