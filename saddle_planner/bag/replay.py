@@ -24,50 +24,6 @@ NODE_NAME = 'saddle_planner_replay'
 LONGEST = 365.0 * 86400.0
 
 
-def _policy(kind, value):
-    """Return the rclpy QoS policy `kind` of a recorded value (a short name or a number)."""
-    try:
-        return kind(value) if isinstance(value, int) else kind.get_from_short_key(value)
-    except (KeyError, ValueError, TypeError, AttributeError):
-        return None
-
-
-def offered_qos(text):
-    """Return the QoS to play a topic with, from its recorded offers (ros2 bag play's rule)."""
-    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-    # No (usable) offers: reliable and volatile as ros2 bag play, but keep-all rather than
-    # depth 10, so that a burst recorded at one instant is not overwritten before delivery.
-    fallback = QoSProfile(depth=10, history=HistoryPolicy.KEEP_ALL,
-                          reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.VOLATILE)
-    try:
-        offers = yaml.safe_load(text) if text else None
-    except yaml.YAMLError:
-        return fallback
-    if not isinstance(offers, list) or not offers or \
-            not all(isinstance(offer, dict) for offer in offers):
-        return fallback
-    keys = {(_policy(HistoryPolicy, offer.get('history')),
-             _policy(ReliabilityPolicy, offer.get('reliability')),
-             _policy(DurabilityPolicy, offer.get('durability')), offer.get('depth', 10))
-            for offer in offers}
-    if len(keys) != 1:
-        return fallback
-    history, reliability, durability, depth = keys.pop()
-    # History unknown or depth 0 (older rosbag2 records that): keep all, so that a burst of
-    # messages recorded at one instant is delivered rather than overwritten.
-    keep_all = history in (HistoryPolicy.KEEP_ALL, HistoryPolicy.UNKNOWN,
-                           HistoryPolicy.SYSTEM_DEFAULT, None) or not depth
-    return QoSProfile(
-        depth=depth if isinstance(depth, int) and depth > 0 else 10,
-        history=HistoryPolicy.KEEP_ALL if keep_all else HistoryPolicy.KEEP_LAST,
-        reliability=(ReliabilityPolicy.BEST_EFFORT if reliability == ReliabilityPolicy.BEST_EFFORT
-                     else ReliabilityPolicy.RELIABLE),
-        durability=(DurabilityPolicy.TRANSIENT_LOCAL
-                    if durability == DurabilityPolicy.TRANSIENT_LOCAL
-                    else DurabilityPolicy.VOLATILE))
-
-
 #: The QoS policies an overrides file may set per topic, and the values each allows.
 OVERRIDABLE_POLICIES = {
     'history': ('keep_last', 'keep_all'),
@@ -106,19 +62,6 @@ def read_qos_overrides(path):
                 raise ValueError(f'{option} {path}: {topic}: {policy} {value!r}; allowed: '
                                  f'{shown}')
     return overrides
-
-
-def overridden_qos(qos, policies):
-    """Return `qos` with the policies of one topic's override applied."""
-    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-    history = policies.get('history')
-    return QoSProfile(
-        history=HistoryPolicy.get_from_short_key(history) if history else qos.history,
-        depth=policies.get('depth', qos.depth),
-        reliability=(ReliabilityPolicy.get_from_short_key(policies['reliability'])
-                     if 'reliability' in policies else qos.reliability),
-        durability=(DurabilityPolicy.get_from_short_key(policies['durability'])
-                    if 'durability' in policies else qos.durability))
 
 
 def parse_args(argv):
@@ -224,6 +167,7 @@ class Player:
 
     def __init__(self, node, bag, args):
         from std_srvs.srv import Trigger
+        from ..ros_qos import offered_qos, overridden_qos
         self.node, self.bag, self.args = node, bag, args
         remap = dict(item.split(':=', 1) for item in args.remap)
         wanted = set(args.topics) if args.topics else set(bag.topics)
