@@ -1,8 +1,8 @@
 """The command gate, on its own: flood window, timeout and counts (no DDS)."""
 
+from saddle_planner.model.planner import ACCEPTED, CLAMPED, REJECTED
 from saddle_planner.node.command_gate import CommandGate, FLOODED, TAKEN
-
-SECOND = 1_000_000_000
+from saddle_planner.units import NS_PER_S as SECOND
 
 
 def test_commands_beyond_the_rate_in_one_second_are_dropped_and_counted():
@@ -28,7 +28,7 @@ def test_timeout_zero_never_stops_and_verdicts_are_counted():
     gate = CommandGate(max_rate=200, timeout=0.0)
     gate.admit(0)
     assert not gate.timed_out(3600 * SECOND)
-    for status in ('rejected', 'clamped', 'clamped', 'accepted'):
+    for status in (REJECTED, CLAMPED, CLAMPED, ACCEPTED):
         gate.judged(status)
     assert (gate.counts.rejected, gate.counts.clamped) == (1, 2)
 

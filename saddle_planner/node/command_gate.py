@@ -8,6 +8,9 @@ stops the gait after `timeout`, and keeps the counts diagnostics report. Times a
 
 from dataclasses import dataclass
 
+from ..model.planner import CLAMPED, REJECTED
+from ..units import NS_PER_S
+
 TAKEN, FLOODED = 'taken', 'flooded'
 
 
@@ -33,7 +36,7 @@ class CommandGate:
 
     def admit(self, now_ns):
         """Return TAKEN or FLOODED for a command arriving at `now_ns`."""
-        second = now_ns // 1_000_000_000
+        second = now_ns // NS_PER_S
         if second != self._second:
             self._second, self._in_second = second, 0
         self._in_second += 1
@@ -47,15 +50,15 @@ class CommandGate:
     def timed_out(self, now_ns):
         """Return True once when no command was taken for `timeout` s after one was (0: never)."""
         if (self.timeout > 0.0 and self._last_taken_ns is not None and not self._timed_out
-                and now_ns - self._last_taken_ns > self.timeout * 1e9):
+                and now_ns - self._last_taken_ns > self.timeout * NS_PER_S):
             self._timed_out = True
             self.counts.timeouts += 1
             return True
         return False
 
     def judged(self, status):
-        """Count the planner's verdict on a taken command ('rejected', 'clamped', 'accepted')."""
-        if status == 'rejected':
+        """Count the planner's verdict on a taken command (REJECTED, CLAMPED, ACCEPTED)."""
+        if status == REJECTED:
             self.counts.rejected += 1
-        elif status == 'clamped':
+        elif status == CLAMPED:
             self.counts.clamped += 1

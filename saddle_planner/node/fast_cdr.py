@@ -20,7 +20,9 @@ from trajectory_msgs.msg import JointTrajectory
 
 from ..model.frames import pelvis_quaternion, pitch_quaternion
 from ..model.legs import JOINT_ANGLES, PELVIS_ANGLES, PELVIS_CENTRE
-from ..model.step import COM_X, COM_Y, COM_Z, LEFT_PITCH, LEFT_X, RIGHT_PITCH, RIGHT_X
+from ..model.step import (COM_X, COM_Y, COM_Z, LEFT_PITCH, LEFT_X, LEFT_Y, LEFT_Z, RIGHT_PITCH,
+                          RIGHT_X, RIGHT_Y, RIGHT_Z)
+from ..units import NS_PER_S
 
 _STAMP = struct.Struct('<iI')
 _POSE = struct.Struct('<7d')
@@ -55,8 +57,9 @@ class PoseStampedCdr:
 
 
 #: Where a row with joints holds the pelvis centre and its (tilt, list, rotation).
-_PELVIS_AT = PELVIS_CENTRE.start
-_PELVIS_ANGLES_AT = JOINT_ANGLES.start + PELVIS_ANGLES.start
+_PELVIS_X, _PELVIS_Y, _PELVIS_Z = range(PELVIS_CENTRE.start, PELVIS_CENTRE.stop)
+_TILT, _LIST, _ROTATION = range(JOINT_ANGLES.start + PELVIS_ANGLES.start,
+                                JOINT_ANGLES.start + PELVIS_ANGLES.stop)
 
 
 class SetpointsCdr:
@@ -72,10 +75,10 @@ class SetpointsCdr:
         right_y, right_w = pitch_quaternion(values[RIGHT_PITCH])
         return (pose(sec, nanosec, values[COM_X], values[COM_Y], values[COM_Z], 0.0, 0.0, 0.0,
                      1.0),
-                pose(sec, nanosec, values[LEFT_X], values[LEFT_X + 1], values[LEFT_X + 2], 0.0,
-                     left_y, 0.0, left_w),
-                pose(sec, nanosec, values[RIGHT_X], values[RIGHT_X + 1], values[RIGHT_X + 2],
-                     0.0, right_y, 0.0, right_w))
+                pose(sec, nanosec, values[LEFT_X], values[LEFT_Y], values[LEFT_Z], 0.0, left_y,
+                     0.0, left_w),
+                pose(sec, nanosec, values[RIGHT_X], values[RIGHT_Y], values[RIGHT_Z], 0.0,
+                     right_y, 0.0, right_w))
 
     def pelvis(self, values, sec, nanosec):
         """
@@ -83,10 +86,10 @@ class SetpointsCdr:
 
         Position: the pelvis centre; orientation: R_z(rotation) R_y(tilt) R_x(list).
         """
-        at, angles = _PELVIS_AT, _PELVIS_ANGLES_AT
-        return self._pose.serialize(sec, nanosec, values[at], values[at + 1], values[at + 2],
-                                    *pelvis_quaternion(values[angles], values[angles + 1],
-                                                       values[angles + 2]))
+        return self._pose.serialize(sec, nanosec, values[_PELVIS_X], values[_PELVIS_Y],
+                                    values[_PELVIS_Z],
+                                    *pelvis_quaternion(values[_TILT], values[_LIST],
+                                                       values[_ROTATION]))
 
 
 class JointStateCdr:
@@ -172,7 +175,7 @@ class JointTrajectoryCdr:
         _STAMP.pack_into(prefix, self._stamp_at, sec, nanosec)
         points = len(from_start_ns)
         prefix += struct.pack('<I', points)
-        seconds, nanoseconds = np.divmod(np.asarray(from_start_ns, dtype=np.int64), 1_000_000_000)
+        seconds, nanoseconds = np.divmod(np.asarray(from_start_ns, dtype=np.int64), NS_PER_S)
         blocks = []
         for dtype, rows in ((self._first, slice(0, 1)), (self._point, slice(1, points))):
             block = np.zeros(len(seconds[rows]), dtype)

@@ -13,6 +13,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from ..model import PlannedStep
 from ..model.frames import pitch_quaternion
 from ..model.step import COM_X, LEFT_PITCH, LEFT_X, RIGHT_PITCH, RIGHT_X
+from ..units import NS_PER_S, S_PER_NS
 
 #: Spacing of joint_trajectory points (s): a JointTrajectoryController interpolates between.
 TRAJECTORY_SPACING = 0.01
@@ -26,7 +27,7 @@ def pose_stamped(frame_id, stamp_ns, row, first, pitch=None):
     """Return a PoseStamped of the position at row[first:first + 3] (and a pitch, if given)."""
     pose = PoseStamped()
     pose.header.frame_id = frame_id
-    pose.header.stamp.sec, pose.header.stamp.nanosec = divmod(int(stamp_ns), 1_000_000_000)
+    pose.header.stamp.sec, pose.header.stamp.nanosec = divmod(int(stamp_ns), NS_PER_S)
     pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = (
         float(row[first]), float(row[first + 1]), float(row[first + 2]))
     if pitch is None:
@@ -46,7 +47,7 @@ def planned_path(plan, origin_ns, frame_id, stamp):
             continue
         stride = max(1, len(planned.times) // PATH_POSES_PER_STEP)
         for tau, row in zip(planned.times[::stride], planned.values[::stride]):
-            stamp_ns = origin_ns + (planned.start_time + tau) * 1e9
+            stamp_ns = origin_ns + (planned.start_time + tau) * NS_PER_S
             path.poses.append(pose_stamped(frame_id, stamp_ns, row, COM_X))
     return path
 
@@ -93,7 +94,7 @@ def trajectory_points(plan, now):
     rows = current.lookup_many(times)
     if upcoming is not None:
         following = _segment_times(upcoming, max(upcoming.start_time, start))
-        following = following[following > times[-1] + 1e-9]
+        following = following[following > times[-1] + S_PER_NS]     # 1 ns after the last
         times = np.concatenate([times, following])
         rows = np.vstack([rows, upcoming.lookup_many(following)])
-    return np.round(np.maximum(times - now, 0.0) * 1e9).astype(np.int64), rows
+    return np.round(np.maximum(times - now, 0.0) * NS_PER_S).astype(np.int64), rows

@@ -17,6 +17,7 @@ from std_msgs.msg import Float64
 from ..argparsing import OneLineParser
 from ..model.profiles import ProfileError, read_profile
 from ..ros_entry import run_node
+from ..units import S_PER_NS
 
 PRESETS = {
     # ramp up, hold, ramp down, stop
@@ -61,7 +62,7 @@ class SpeedProfile(Node):
         elif now - self.last_heard > self.no_planner_timeout:
             self.abandoned = True
             return
-        t = (self.get_clock().now().nanoseconds - self.start_ns) * 1e-9
+        t = (self.get_clock().now().nanoseconds - self.start_ns) * S_PER_NS
         end = self.profile[-1][0]
         if t > end:
             if not self.loop:
