@@ -38,8 +38,10 @@ def test_bag_imports_nothing_from_node_or_analysis():
 
 
 def test_the_session_contract_and_the_pure_node_parts_import_no_rclpy():
-    paths = [PACKAGE / 'session.py'] + [PACKAGE / 'node' / f'{name}.py' for name in (
-        'command_gate', 'health', 'plan_ahead', 'realtime', 'ticker', 'messages')]
+    paths = [PACKAGE / 'session.py', PACKAGE / 'units.py'] + [
+        PACKAGE / 'node' / f'{name}.py' for name in (
+            'command_gate', 'health', 'plan_ahead', 'realtime', 'ticker', 'messages',
+            'activation', 'commands', 'housekeeping', 'parameter_routing', 'status', 'throttle')]
     for path in paths:
         absolute, _ = module_imports(path)
         assert not [m for m in absolute if m.split('.')[0] == 'rclpy'], path

@@ -57,6 +57,39 @@ def configure_thread(priority, cpu, thread='tick thread'):
     return refusals
 
 
+def configure_tick_thread(options):
+    """
+    Apply the realtime.* options to the calling (tick) thread; return [(line, is a fault)].
+
+    The lines are its refusals, then (if anything was asked) the policy it runs with; a fault
+    is worth a warning, the rest (a refusal of the default priority) an INFO line.
+    """
+    lines = [(refusal, refusal_is_a_fault(refusal, options.priority))
+             for refusal in configure_thread(options.priority, options.cpu)]
+    if options.priority or options.cpu >= 0:
+        policy, priority, cpus = thread_policy()
+        lines.append((f'tick thread: {policy} priority {priority} on CPU '
+                      f'{",".join(map(str, cpus))}', False))
+    return lines
+
+
+def configure_planning_thread(options):
+    """Run the calling (planning) thread one SCHED_FIFO level below the tick; None or why not."""
+    priority = planning_priority(options.priority)
+    if priority > 0 and set_fifo(priority) is not None:
+        return f'planning thread: SCHED_FIFO {priority} refused'
+    return None
+
+
+def lock_memory_line(options):
+    """Lock the process memory if realtime.lock_memory asks; return (line, is a fault) or None."""
+    if not options.lock_memory:
+        return None
+    warning = lock_memory()
+    return ((warning, True) if warning else
+            ('realtime.lock_memory: process memory locked (mlockall)', False))
+
+
 def refusal_is_a_fault(refusal, priority):
     """Whether a refusal deserves a warning: not when it refuses the priority asked by default."""
     return not (refusal.startswith('realtime.priority') and priority == DEFAULT_PRIORITY)

@@ -8,14 +8,17 @@ import json
 import os
 import time
 
-from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 import yaml
 
 from .. import __version__
 from ..bag.definitions import qos_dict
-from ..bag.topics import Topic
+from ..bag.topics import BagError, Topic
 from ..bag.writer_process import BagWriterProcess
+
+MCAP_MISSING = ('log.enabled is true but the Python package {!r} is not installed: install it '
+                'with rosdep (key mcap-ros2-support) or pip (mcap, which brings zstandard), or '
+                'set log.enabled:=false')
 
 
 def default_directory(now=None):
@@ -29,25 +32,33 @@ def default_directory(now=None):
 
 
 def offered(qos):
-    """Return the rosbag2 QoS record of an rclpy QoSProfile."""
-    return [qos_dict(reliable=qos.reliability == ReliabilityPolicy.RELIABLE,
-                     transient_local=qos.durability == DurabilityPolicy.TRANSIENT_LOCAL,
+    """Return the rosbag2 offered_qos_profiles record of a session contract Qos."""
+    return [qos_dict(reliable=qos.reliable, transient_local=qos.transient_local,
                      depth=qos.depth)]
+
+
+def check_mcap():
+    """Raise BagError naming the package if mcap (or its zstandard) is not installed."""
+    try:
+        import mcap  # noqa: F401 (only when logging: it has no apt package)
+        import zstandard  # noqa: F401 (mcap's, and the writer's compression)
+    except ImportError as missing:
+        raise BagError(MCAP_MISSING.format(missing.name)) from None
 
 
 class SessionLog:
     """A bag writer process set up for the planner node's topics."""
 
-    def __init__(self, settings, parameters, entities, applied_topic, activation_topic):
+    def __init__(self, settings, parameters, entities):
         """
         Set up the bag for these topics.
 
-        `entities`: [(resolved name, type name, QoSProfile)] of every logged topic (the session
-        contract's); then the resolved names of its applied-command and activation topics.
+        `entities`: [(resolved name, type name, session.Qos as offered)] of every logged topic
+        (the session contract's, entities.Entities.logged).
         """
+        check_mcap()
         options = settings.log
         directory = options.directory or default_directory()
-        self.applied_topic, self.activation_topic = applied_topic, activation_topic
         topics = [Topic(name, type_name, offered(qos)) for name, type_name, qos in entities]
         subject = settings.subject.as_dict()
         custom = {'saddle_planner.version': __version__,
