@@ -3,11 +3,13 @@ The node's rclpy entities, made from the session contract, and the one publish-a
 
 Every topic of `session.TOPICS` becomes a Channel (the joint topics only with joints.enabled):
 an out topic a lifecycle publisher, with QoS overrides where the contract allows them; an in
-topic a subscription to the callback the node gives for it; a bag-only topic just its resolved
-name. `Channel.publish_and_log` publishes (out topics) and writes the same message, or the same
-CDR bytes, to the session log while one is open (logged topics). A new output topic is a
-TopicSpec in session.py and the node's call of its channel.
+topic a subscription that calls the node's callback with its Channel and the message; a
+bag-only topic just its resolved name. `Channel.publish_and_log` publishes (out topics) and
+writes the same message, or the same CDR bytes, to the session log while one is open (logged
+topics). A new output topic is a TopicSpec in session.py and the node's call of its channel.
 """
+
+import functools
 
 from rclpy.qos_overriding_options import QoSOverridingOptions
 
@@ -43,7 +45,8 @@ class Entities:
     """
     Every Channel of the contract, by TopicSpec, and the node's services.
 
-    `callbacks`: {in TopicSpec: callback}; `services`: {name: (type, callback)}.
+    `callbacks`: {in TopicSpec: callback(channel, message)}; `services`: {name: (type,
+    callback)}.
     """
 
     def __init__(self, node, callbacks, joints, services=()):
@@ -53,21 +56,19 @@ class Entities:
         for topic in session.TOPICS:
             if topic in session.JOINT_TOPICS and not joints:
                 continue
+            channel = self.channels[topic] = Channel(topic, None, None, topic.qos)
             if topic.direction == 'out':
                 options = ({'qos_overriding_options': overrides}
                            if topic in session.OVERRIDABLE else {})
-                entity = node.create_lifecycle_publisher(
+                channel.entity = channel.publisher = node.create_lifecycle_publisher(
                     message_class(topic.type_name), topic.name, profile(topic.qos), **options)
-                offered = contract_qos(entity.qos_profile)    # as offered, overrides included
+                channel.offered = contract_qos(channel.entity.qos_profile)  # overrides included
             elif topic.direction == 'in':
-                entity = node.create_subscription(message_class(topic.type_name), topic.name,
-                                                  callbacks[topic], profile(topic.qos))
-                offered = topic.qos
-            else:                                             # written to the bag only
-                entity, offered = None, topic.qos
-            name = (entity.topic_name if entity is not None
-                    else f'{node.get_fully_qualified_name()}/{topic.name[2:]}')
-            self.channels[topic] = Channel(topic, entity, name, offered)
+                channel.entity = node.create_subscription(
+                    message_class(topic.type_name), topic.name,
+                    functools.partial(callbacks[topic], channel), profile(topic.qos))
+            channel.name = (channel.entity.topic_name if channel.entity is not None
+                            else f'{node.get_fully_qualified_name()}/{topic.name[2:]}')  # bag only
         self.services = [node.create_service(kind, name, callback)
                          for name, (kind, callback) in dict(services).items()]
 

@@ -9,7 +9,8 @@ the executor's thread and the segment after each boundary is planned on the plan
 the session bag is written by a child process.
 
 Its parts: entities.py (publishers and subscriptions from the session contract, and the one
-publish-and-log path), activation.py, housekeeping.py (what runs when), status.py (status values,
+publish-and-log path), stream.py (what is sent from the plan), commands.py (a command's way to
+the planner), activation.py, housekeeping.py (what runs when), status.py (status values,
 diagnostics, the status line), parameter_routing.py (run-time parameter changes), throttle.py,
 lifecycle.py (transition guards), descriptors.py; and the ROS-free command gate, health window,
 tick and planning threads, message builders and real-time settings.
@@ -118,7 +119,8 @@ class PlannerNode(LifecycleNode):
     def _create_entities(self):
         """Create every publisher and subscription the session contract names, and ~/stop."""
         self._entities = Entities(
-            self, {topic: functools.partial(self._receive, topic) for topic in session.COMMANDS},
+            self, {topic: functools.partial(self._receive, COMMANDED_SPEED[topic])
+                   for topic in session.COMMANDS},
             self.settings.planner.joints, services={'~/stop': (Trigger, self._on_stop)})
         self._stream = SetpointStream(self._entities, self.settings)
 
@@ -265,13 +267,12 @@ class PlannerNode(LifecycleNode):
             self._warn_throttled('tick', f'tick failed: {error!r}')
 
     # ---- commands ---------------------------------------------------------------------
-    def _receive(self, topic, msg):
-        channel = self._entities[topic]
+    def _receive(self, speed_of, channel, msg):
         try:
             now_ns = self._now_ns()
             channel.publish_and_log(msg, now_ns)            # logged as received, bad ones too
             if self.planner is not None and self._ticker is not None:
-                self._commands.receive(COMMANDED_SPEED[topic](msg), channel.name, now_ns)
+                self._commands.receive(speed_of(msg), channel.name, now_ns)
         except Exception as error:
             self._warn_throttled('receive', f'{channel.name}: command not handled: {error!r}')
 
