@@ -17,9 +17,11 @@ import yaml
 from .reader import Bag, BagReadError, refuse_damaged
 from ..argparsing import OneLineParser
 from ..ros_entry import run_node
-from ..session import message_class
+from ..session import message_class, Qos
 
 NODE_NAME = 'saddle_planner_replay'
+#: /clock as ros2 bag play offers it: best effort, latest only.
+CLOCK_QOS = Qos(reliable=False, depth=1)
 #: Longest offset or duration accepted (s): a year, far beyond any bag, still exact in ns.
 LONGEST = 365.0 * 86400.0
 
@@ -167,7 +169,7 @@ class Player:
 
     def __init__(self, node, bag, args):
         from std_srvs.srv import Trigger
-        from ..ros_qos import offered_qos, overridden_qos
+        from ..ros_qos import offered_qos, overridden_qos, profile
         self.node, self.bag, self.args = node, bag, args
         remap = dict(item.split(':=', 1) for item in args.remap)
         wanted = set(args.topics) if args.topics else set(bag.topics)
@@ -192,10 +194,8 @@ class Player:
             node.create_service(Trigger, f'~/{name}', self._pauser(state))
         self.clock_pub = None
         if args.clock > 0.0:
-            from rclpy.qos import QoSProfile, ReliabilityPolicy
             from rosgraph_msgs.msg import Clock
-            self.clock_pub = node.create_publisher(
-                Clock, '/clock', QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
+            self.clock_pub = node.create_publisher(Clock, '/clock', profile(CLOCK_QOS))
             self.clock_msg = Clock()
 
     def _pauser(self, state):
