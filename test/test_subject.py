@@ -111,7 +111,7 @@ def ros_accepts(spec, value):
     """Whether rclpy's own range check takes `value` under the descriptor the node declares."""
     from rclpy.node import Node
     from rclpy.parameter import Parameter
-    from saddle_planner.node.planner_node import descriptor
+    from saddle_planner.node.descriptors import descriptor
     (allowed,) = descriptor(spec).floating_point_range
     assert (allowed.from_value, allowed.to_value) == (spec.low, spec.high)
     # Node's range check reads nothing of a node but the class's tolerance: no DDS needed.
