@@ -28,7 +28,7 @@ setup(
             'gait = saddle_planner.cli.gait:main',
             'planner = saddle_planner.node.main:main',
             'speed_profile = saddle_planner.node.speed_profile:main',
-            'replay = saddle_planner.bag.replay:main',
+            'replay = saddle_planner.node.replay:main',
         ],
     },
 )

@@ -131,7 +131,7 @@ def replay_throughput(bag_path):
     from rosbags.typesys import get_typestore, Stores
 
     from saddle_planner.bag.reader import Bag
-    from saddle_planner.bag.replay import parse_args, Player
+    from saddle_planner.node.replay import parse_args, Player
 
     start = time.perf_counter()
     count = 0
@@ -228,7 +228,7 @@ def damaged_case(args, env):
             'gait bag recover': lambda path: gait + ['bag', 'recover', path,
                                                      os.path.join(workdir, f'out{time.time()}')],
             'replay --rate 1e6': lambda path: [
-                sys.executable, '-m', 'saddle_planner.bag.replay', path, '--rate', '1000000'],
+                sys.executable, '-m', 'saddle_planner.node.replay', path, '--rate', '1000000'],
             'gait replan': lambda path: gait + ['replan', path],
         }
         print(f'\n{"tool":20} {"whole s":>8} {"damaged s":>10} {"ratio":>6}  goal <= 3x')

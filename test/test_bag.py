@@ -217,7 +217,7 @@ def message_type(name):
 def replay(bag, namespace, *extra, expect=0):
     topics = list(FIXTURES.get(pathlib.Path(bag).name, {}))
     remaps = [f'{t}:={namespace}/{t.strip("/")}' for t in topics]
-    command = [sys.executable, '-m', 'saddle_planner.bag.replay', str(bag),
+    command = [sys.executable, '-m', 'saddle_planner.node.replay', str(bag),
                '--wait-for-subscribers', '10', *extra]
     if remaps:
         command += ['--remap', *remaps]
@@ -255,7 +255,7 @@ def test_replay_options(fixtures):
     clock = probe.subscribe('/clock', Clock,
                             QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
     process = subprocess.Popen(
-        [sys.executable, '-m', 'saddle_planner.bag.replay', str(fixtures / 'talker'),
+        [sys.executable, '-m', 'saddle_planner.node.replay', str(fixtures / 'talker'),
          '--topics', '/topic', '--remap', f'/topic:={namespace}/renamed',
          '--start-offset', '1.0', '--playback-duration', '2.0', '--rate', '2.0',
          '--clock', '50', '--wait-for-subscribers', '10'],
@@ -277,7 +277,7 @@ def test_replay_pause_and_resume_services(fixtures):
     probe = Probe(namespace)
     store = probe.subscribe(f'{namespace}/topic', String)
     process = subprocess.Popen(
-        [sys.executable, '-m', 'saddle_planner.bag.replay', str(fixtures / 'talker'),
+        [sys.executable, '-m', 'saddle_planner.node.replay', str(fixtures / 'talker'),
          '--topics', '/topic', '--remap', f'/topic:={namespace}/topic', '--start-paused',
          '--wait-for-subscribers', '10', '--ros-args', '-r', f'__ns:={namespace}'],
         env=python_env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
@@ -311,7 +311,7 @@ def test_bad_bags(fixtures, tmp_path, make, message):
         result = gait(*command)
         assert result.returncode == 2 and 'Traceback' not in result.stderr
         assert message in result.stderr, result.stderr
-    result = subprocess.run([sys.executable, '-m', 'saddle_planner.bag.replay', str(path)],
+    result = subprocess.run([sys.executable, '-m', 'saddle_planner.node.replay', str(path)],
                             capture_output=True, text=True, env=python_env(), timeout=60)
     assert result.returncode == 2 and message in result.stderr
     assert 'Traceback' not in result.stderr
@@ -389,7 +389,7 @@ def replay_count(bag, namespace, topic):
     overrides = pathlib.Path(bag).parent / f'{pathlib.Path(bag).name}-qos.yaml'
     overrides.write_text(f'{topic}:\n  history: keep_all\n  reliability: reliable\n')
     process = subprocess.Popen(
-        [sys.executable, '-m', 'saddle_planner.bag.replay', str(bag), '--topics', topic,
+        [sys.executable, '-m', 'saddle_planner.node.replay', str(bag), '--topics', topic,
          '--remap', f'{topic}:={namespace}/replayed', '--qos-profile-overrides-path',
          str(overrides), '--wait-for-subscribers', '10'], env=python_env(), stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT, text=True)

@@ -46,7 +46,7 @@ def test_layout(workspace):
     assert (share / 'launch/planner.launch.py').is_file()
     marker = workspace / 'install/saddle_planner/share/ament_index/resource_index/packages'
     assert (marker / 'saddle_planner').is_file()
-    for executable in ('planner', 'speed_profile', 'gait'):
+    for executable in ('planner', 'speed_profile', 'replay', 'gait'):
         path = workspace / 'install/saddle_planner/lib/saddle_planner' / executable
         assert path.is_file() and os.access(path, os.X_OK), executable
 
@@ -92,3 +92,12 @@ def test_installed_gait_command(workspace, tmp_path):
                             timeout=60, cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     assert '"t_step"' in result.stdout
+
+
+def test_installed_replay_command(workspace, tmp_path):
+    """`ros2 run saddle_planner replay` runs the module its entry point names (node/replay.py)."""
+    replay = workspace / 'install/saddle_planner/lib/saddle_planner/replay'
+    result = subprocess.run([str(replay), '--help'], capture_output=True, text=True,
+                            env=installed_env(workspace), timeout=60, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.startswith('usage: replay'), result.stdout

@@ -336,7 +336,7 @@ def break_chunk_length(data, chunks):
 def test_a_damaged_bag_gets_one_line_from_every_tool(tmp_path, session_bag, mutate, command):
     bag = damaged_copy(session_bag, tmp_path, mutate)
     if command == 'replay':
-        result = run('saddle_planner.bag.replay', bag, '--rate', '100')
+        result = run('saddle_planner.node.replay', bag, '--rate', '100')
     elif command == 'replan':
         result = run('saddle_planner', 'replan', bag)
     elif command == 'plot':
@@ -412,7 +412,7 @@ def test_binary_metadata_yaml_and_missing_schemas_are_handled(tmp_path, session_
     assert result.returncode == 0, result.stderr
     assert {t.name: t.count for t in Bag(str(recovered)).topics.values()} == {
         '/none': 30, '/alien': 30, '/known': 30}
-    replay = run('saddle_planner.bag.replay', odd, '--rate', '50')
+    replay = run('saddle_planner.node.replay', odd, '--rate', '50')
     assert replay.returncode == 1 and 'Traceback' not in replay.stderr, replay.stderr
     assert 'alien_msgs/msg/Probe is not installed' in replay.stderr
     assert '(no schema recorded)' in replay.stderr
@@ -442,7 +442,7 @@ def test_plot_of_a_topic_with_the_wrong_type_is_one_line(tmp_path):
     (['--rate', 'fast'], 'invalid float value'),
 ])
 def test_replay_arguments_out_of_range_are_one_line(session_bag, arguments, expected):
-    line = one_clear_line(run('saddle_planner.bag.replay', session_bag, *arguments))
+    line = one_clear_line(run('saddle_planner.node.replay', session_bag, *arguments))
     assert expected in line
 
 

@@ -37,6 +37,14 @@ def test_bag_imports_nothing_from_node_or_analysis():
         assert not [m for m in relative if m.startswith(('..node', '..analysis', '..cli'))], path
 
 
+def test_bag_holds_no_rclpy_node():
+    """The rclpy executables (planner, speed_profile, replay) live in node/, none in bag/."""
+    for path in sorted((PACKAGE / 'bag').glob('*.py')):
+        absolute, _ = module_imports(path)
+        assert not [m for m in absolute if m.split('.')[0] == 'rclpy'
+                    and m != 'rclpy.serialization'], path
+
+
 def test_the_session_contract_and_the_pure_node_parts_import_no_rclpy():
     paths = [PACKAGE / 'session.py'] + [PACKAGE / 'node' / f'{name}.py' for name in (
         'command_gate', 'health', 'plan_ahead', 'realtime', 'ticker', 'messages')]

@@ -29,7 +29,7 @@ def talker(shared, tmp_path):
 
 
 def replay(*args, timeout=60):
-    return subprocess.run([sys.executable, '-m', 'saddle_planner.bag.replay', *map(str, args)],
+    return subprocess.run([sys.executable, '-m', 'saddle_planner.node.replay', *map(str, args)],
                           capture_output=True, text=True, env=python_env(), timeout=timeout,
                           cwd=REPO)
 
@@ -89,7 +89,7 @@ def test_a_loop_over_an_empty_window_is_refused_not_spun(talker):
 
 def test_a_looping_replay_ends_on_sigterm(talker):
     process = subprocess.Popen(
-        [sys.executable, '-m', 'saddle_planner.bag.replay', str(talker), '--loop',
+        [sys.executable, '-m', 'saddle_planner.node.replay', str(talker), '--loop',
          '--start-offset', '4.4', '--rate', '1000'],
         env=python_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:

@@ -14,8 +14,8 @@ import time
 
 import yaml
 
-from .reader import Bag, BagReadError, refuse_damaged
 from ..argparsing import OneLineParser
+from ..bag.reader import Bag, BagReadError, refuse_damaged
 from ..ros_entry import run_node
 from ..session import message_class
 
