@@ -5,9 +5,11 @@ Benchmark session logging and replay against baselines measured in the same run.
 1. The planner node at 1 kHz with and without logging: CPU per tick and late ticks.
 2. MCAP encoding alone: the package's McapFile taking batches against the mcap package's Writer
    taking one message per call, the same serialised messages (CPU per message).
-3. Log write throughput: BagWriter (serialise + queue + writer thread + periodic flush) and the
-   node's BagWriterProcess (batches piped to a child process) against a bare mcap Writer fed
-   the same serialised messages.
+3. Log write throughput: the node's BagWriterProcess (serialise + queue + batches piped to a
+   child process that writes them) against a bare mcap Writer fed the same messages.
+   `--writer`: only the batch encoder's share of the writer: N serialised messages through
+   the writer process's bag (BagFiles, batches of 250 and a flush per 5 batches, as at 1 kHz)
+   with its McapFile and with the mcap package's Writer in its place, same run.
 4. Replay throughput at full speed (no pacing) against reading the same bag with rosbags.
 5. `--damaged`: a real session bag of about 100 MB (the node at 1 kHz, logging on) and a copy
    with damaged chunks (a byte inserted into 20 chunks, 20 more with bytes flipped, one chunk
@@ -16,6 +18,7 @@ Benchmark session logging and replay against baselines measured in the same run.
 Goals (issues 4, 10, 19): logging adds <= 10 % CPU (writer process included) and no late
 ticks; replay >= 20 k msg/s; every tool on the damaged bag within 3x its time on the bag whole.
 Run: .venv/bin/python bench/bench_bag.py [--seconds 20] [--messages 100000]
+     .venv/bin/python bench/bench_bag.py --writer [--messages 100000]
      .venv/bin/python bench/bench_bag.py --damaged [--size-mb 100] [--bag DIR]
 """
 
@@ -50,7 +53,7 @@ def write_throughput(directory, count):
 
     from saddle_planner.bag.definitions import full_definition
     from saddle_planner.bag.topics import Topic
-    from saddle_planner.bag.writer import BagWriter
+    from saddle_planner.bag.writer_process import BagWriterProcess
 
     start = time.perf_counter()
     with open(os.path.join(directory, 'bare.mcap'), 'wb') as stream:
@@ -64,22 +67,93 @@ def write_throughput(directory, count):
         writer.finish()
     bare = count / (time.perf_counter() - start)
 
-    from saddle_planner.bag.writer_process import BagWriterProcess
+    start = time.perf_counter()
+    bag = BagWriterProcess(os.path.join(directory, 'session'),
+                           [Topic('/com_setpoint', 'geometry_msgs/msg/PoseStamped')])
+    for stamp, message in poses(count):
+        while bag.pending > 50_000:
+            time.sleep(0.001)
+        bag.write('/com_setpoint', serialize_message(message), stamp)
+    bag.close(timeout=120)
+    process = count / (time.perf_counter() - start)
+    return bare, process, os.path.join(directory, 'session')
 
-    def throughput(kind, name):
-        """Messages per second through a writer of `kind`, creation and close included."""
-        start = time.perf_counter()
-        bag = kind(os.path.join(directory, name),
-                   [Topic('/com_setpoint', 'geometry_msgs/msg/PoseStamped')])
-        for stamp, message in poses(count):
-            while bag.pending > 50_000:
-                time.sleep(0.001)
-            bag.write('/com_setpoint', serialize_message(message), stamp)
-        bag.close(timeout=120)
-        return count / (time.perf_counter() - start)
-    ours = throughput(BagWriter, 'session')
-    process = throughput(BagWriterProcess, 'session_process')
-    return bare, ours, process, os.path.join(directory, 'session')
+
+class McapWriterFile:
+    """The mcap package's Writer behind McapFile's interface (the baseline of `writer_cost`)."""
+
+    def __init__(self, stream, profile, library, chunk_size=1 << 20):
+        from mcap.writer import CompressionType, Writer
+        self._stream = stream
+        self._writer = Writer(stream, chunk_size=chunk_size, compression=CompressionType.ZSTD,
+                              enable_data_crcs=True)
+        self._writer.start(profile, library)
+        self.open_messages, self.chunk_full = 0, False      # Writer ends full chunks itself
+
+    @property
+    def size(self):
+        return self._stream.tell()
+
+    def register_schema(self, name, encoding, data):
+        return self._writer.register_schema(name, encoding, data)
+
+    def register_channel(self, topic, message_encoding, schema_id, metadata):
+        return self._writer.register_channel(topic, message_encoding, schema_id, metadata)
+
+    def add_metadata(self, name, mapping):
+        self._writer.add_metadata(name, mapping)
+
+    def add_messages(self, messages, channel_ids):
+        add = self._writer.add_message
+        for topic, data, log_time, publish_time in messages:
+            add(channel_ids[topic], log_time, data, publish_time)
+        self.open_messages += len(messages)
+
+    def flush(self):
+        self._writer.flush()
+        self.open_messages = 0
+
+    def finish(self):
+        self._writer.finish()
+
+
+def writer_cost(directory, count, batch=250, flushes_every=5, repeats=3):
+    """
+    CPU per message of the writer process's bag with its batch encoder and with mcap's Writer.
+
+    The same serialised PoseStamped through BagFiles (what the child does with each batch it
+    receives, metadata.yaml at each flush included) in batches of `batch`, a flush every
+    `flushes_every` batches (1 kHz: ~250 messages every 50 ms, a flush every 0.25 s), once with
+    McapFile and once with the mcap package's Writer in its place; best of `repeats`.
+    """
+    from rclpy.serialization import serialize_message
+
+    from saddle_planner.bag import mcap_file, writer_process
+    from saddle_planner.bag.topics import Topic
+
+    messages = [('/com_setpoint', serialize_message(message), stamp, stamp)
+                for stamp, message in poses(count)]
+    topic = Topic('/com_setpoint', 'geometry_msgs/msg/PoseStamped')
+    topic.schema = topic.definition()
+    encoder, results = mcap_file.McapFile, {}
+    try:
+        for run in range(repeats):
+            for name, kind in (('McapFile', encoder), ('mcap Writer', McapWriterFile)):
+                mcap_file.McapFile = kind           # what BagFiles opens each file with
+                start = time.process_time()
+                bag = writer_process.BagFiles(os.path.join(directory, f'cost_{name}_{run}'),
+                                              [topic])
+                for index, first in enumerate(range(0, count, batch)):
+                    bag.write_batch(messages[first:first + batch])
+                    if index % flushes_every == flushes_every - 1:
+                        bag.flush()
+                bag.close()
+                assert bag.error is None and bag.written == count, bag.error
+                cost = (time.process_time() - start) / count * 1e6
+                results[name] = min(results.get(name, cost), cost)
+    finally:
+        mcap_file.McapFile = encoder
+    return results['McapFile'], results['mcap Writer']
 
 
 def encoder_cost(directory, count, batch=200):
@@ -251,6 +325,8 @@ def main():
     parser.add_argument('--messages', type=int, default=100_000)
     parser.add_argument('--damaged', action='store_true',
                         help='only the damaged-bag case (item 5 above)')
+    parser.add_argument('--writer', action='store_true',
+                        help="only the batch encoder's share of the writer (item 3 above)")
     parser.add_argument('--size-mb', type=float, default=100.0)
     parser.add_argument('--bag', help='an existing session bag for --damaged (else recorded)')
     args = parser.parse_args()
@@ -262,6 +338,16 @@ def main():
     print(f'machine: {os.cpu_count()} cores, Python {sys.version.split()[0]}')
     if args.damaged:
         return damaged_case(args, env)
+    if args.writer:
+        with tempfile.TemporaryDirectory() as workdir:
+            ours, theirs = writer_cost(workdir, args.messages)
+        print(f"\n{args.messages} serialised PoseStamped through the writer process's bag "
+              f'(BagFiles: batches of 250, a flush and metadata.yaml every 5), CPU, best of 3')
+        print(f"  with the mcap package's Writer (baseline): {theirs:6.2f} us/message")
+        print(f'  with its batch encoder, McapFile:            {ours:6.2f} us/message '
+              f'({theirs / ours:.1f}x less; at 4,000 messages/s {0.4 * (theirs - ours):.1f} '
+              f'points of a core saved)')
+        return None
     with tempfile.TemporaryDirectory() as workdir:
         floor_out = os.path.join(workdir, 'floor.json')
         subprocess.run([sys.executable, '-c', FLOOR, '1000', str(args.seconds), floor_out],
@@ -290,11 +376,9 @@ def main():
         print(f'  mcap Writer.add_message (baseline): {baseline:6.2f} us/message')
         print(f'  McapFile.add_messages, batches of 200: {encoder:6.2f} us/message '
               f'({baseline / encoder:.1f}x less)')
-        bare, ours, process, bag = write_throughput(workdir, args.messages)
+        bare, process, bag = write_throughput(workdir, args.messages)
         print(f'\nwrite {args.messages} PoseStamped (serialise + write, zstd)')
         print(f'  bare mcap Writer (baseline): {bare:9.0f} msg/s')
-        print(f'  BagWriter (thread, flush every 0.25 s, metadata.yaml): {ours:9.0f} msg/s '
-              f'({ours / bare:.2f}x)')
         print(f"  BagWriterProcess (the node's: batches to a SCHED_IDLE child): {process:9.0f} "
               f'msg/s ({process / bare:.2f}x)')
 

@@ -12,6 +12,8 @@ import importlib
 
 #: The planner node's name; parameter files key their sections by it.
 NODE_NAME = 'saddle_planner'
+#: Nanoseconds in a second: stamps, ROS times and bag log times are integer nanoseconds.
+NS_PER_S = 1_000_000_000
 
 
 @dataclass(frozen=True)

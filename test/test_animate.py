@@ -66,7 +66,7 @@ def write_session_bag(directory, seconds=3.0, rate=100.0, topics=None):
     from rclpy.serialization import serialize_message
     from saddle_planner import session
     from saddle_planner.bag.topics import Topic
-    from saddle_planner.bag.writer import BagWriter
+    from saddle_planner.bag.writer_process import BagFiles
     from saddle_planner.model import SubjectParameters
     from saddle_planner.model.legs import DEFAULT_JOINT_NAMES, JOINT_ANGLES
     from saddle_planner.model.profiles import run_profile
@@ -78,7 +78,7 @@ def write_session_bag(directory, seconds=3.0, rate=100.0, topics=None):
                        session.RIGHT_FOOT_SETPOINT, session.JOINT_SETPOINTS,
                        session.PELVIS_SETPOINT, session.GAIT_CYCLE, session.GAIT_PHASE)
     pelvis = SetpointsCdr('')
-    writer = BagWriter(directory, [Topic(f'/{spec.name}', spec.type_name) for spec in specs])
+    writer = BagFiles(directory, [Topic(f'/{spec.name}', spec.type_name) for spec in specs])
     times, values, phase, _, _ = run_profile(SubjectParameters(), [(0.0, 1.2)], rate, seconds)
     t0 = 1_700_000_000_000_000_000
     last_phase = None
@@ -101,9 +101,8 @@ def write_session_bag(directory, seconds=3.0, rate=100.0, topics=None):
         if code != last_phase:
             messages[session.GAIT_PHASE] = serialize_message(UInt8(data=int(code)))
             last_phase = code
-        for spec, data in messages.items():
-            if spec in specs:
-                writer.write(f'/{spec.name}', data, stamp)
+        writer.write_batch([(f'/{spec.name}', data, stamp, stamp)
+                            for spec, data in messages.items() if spec in specs])
     writer.close()
     assert not writer.error
     return directory

@@ -14,7 +14,6 @@ import os
 import random
 import subprocess
 import sys
-import time
 
 from conftest import python_env, REPO
 import pytest
@@ -30,25 +29,22 @@ def write_session(directory):
     from geometry_msgs.msg import PoseStamped
     from rclpy.serialization import serialize_message
     from saddle_planner.bag.topics import Topic
-    from saddle_planner.bag.writer import BagWriter
+    from saddle_planner.bag.writer_process import BagFiles
     from sensor_msgs.msg import JointState
-    writer = BagWriter(directory, [Topic('/com_setpoint', 'geometry_msgs/msg/PoseStamped'),
-                                   Topic('/joint_setpoints', 'sensor_msgs/msg/JointState')],
-                       flush_period=0.05)
+    writer = BagFiles(directory, [Topic('/com_setpoint', 'geometry_msgs/msg/PoseStamped'),
+                                  Topic('/joint_setpoints', 'sensor_msgs/msg/JointState')])
     pose, joints = PoseStamped(), JointState()
     joints.name = [f'joint_{k}' for k in range(8)]
     for i in range(int(SECONDS * RATE)):
         if i and i % int(CHUNK_S * RATE) == 0:
-            while writer.pending:
-                time.sleep(0.002)
-            time.sleep(0.08)            # past a flush period: the chunk is written
+            writer.flush()              # as the writer process every flush_period
         stamp = T0 + i * 1_000_000_000 // RATE
         pose.header.stamp.sec, pose.header.stamp.nanosec = divmod(stamp, 1_000_000_000)
         pose.pose.position.x = i * 1e-3
         joints.header.stamp = pose.header.stamp
         joints.position = [i * 1e-3 + k for k in range(8)]
-        writer.write('/com_setpoint', serialize_message(pose), stamp)
-        writer.write('/joint_setpoints', serialize_message(joints), stamp)
+        writer.write_batch([('/com_setpoint', serialize_message(pose), stamp, stamp),
+                            ('/joint_setpoints', serialize_message(joints), stamp, stamp)])
     writer.close()
     assert writer.written == 2 * SECONDS * RATE and not writer.error
     return directory / f'{directory.name}_0.mcap'

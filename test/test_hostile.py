@@ -28,7 +28,7 @@ from rclpy.serialization import serialize_message
 from ros_harness import output_once_publishing, PlannerProcess, record_session
 from saddle_planner.bag.reader import Bag
 from saddle_planner.bag.topics import Topic
-from saddle_planner.bag.writer import BagWriter
+from saddle_planner.bag.writer_process import BagWriterProcess
 from saddle_planner.model import PlannerOptions, StepPlanner
 from saddle_planner.node.parameters import (check_parameter_files, node_fully_qualified_name,
                                             ParameterFileError, section_applies)
@@ -271,12 +271,12 @@ def test_shutdown_while_walking_walks_to_standing_without_a_gap(tmp_path, probe)
 
 # ---- the session writer ---------------------------------------------------------------------
 def test_writer_refuses_an_unregistered_topic_and_any_fault_is_reported(tmp_path):
-    writer = BagWriter(tmp_path / 'bag', [Topic('/x', 'std_msgs/msg/Float64')],
-                       flush_period=0.05)
+    writer = BagWriterProcess(tmp_path / 'bag', [Topic('/x', 'std_msgs/msg/Float64')],
+                              flush_period=0.05)
     with pytest.raises(ValueError, match="topic '/nope' was not registered"):
         writer.write('/nope', b'', 1)
     writer.write('/x', serialize_message(Float64(data=1.0)), 1_000)
-    writer.write('/x', None, 2_000)          # a fault inside the writer thread (not an OSError)
+    writer.write('/x', None, 2_000)          # a fault inside the writer process (not an OSError)
     writer.write('/x', serialize_message(Float64(data=2.0)), 3_000)
     deadline = time.monotonic() + 5.0
     while writer.error is None and time.monotonic() < deadline:

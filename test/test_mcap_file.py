@@ -1,10 +1,9 @@
-"""The batch MCAP writer (bag/mcap_file.py) and the session writer's batches (bag/writer.py)."""
+"""The batch MCAP writer (bag/mcap_file.py) and the session bag's files (bag/writer_process.py)."""
 
 import io
 import os
 import random
 import subprocess
-import time
 
 from mcap.data_stream import ReadDataStream
 from mcap.reader import make_reader, NonSeekingReader
@@ -16,7 +15,7 @@ from rclpy.serialization import serialize_message
 from saddle_planner.bag.mcap_file import McapFile
 from saddle_planner.bag.reader import Bag
 from saddle_planner.bag.topics import Topic
-from saddle_planner.bag.writer import BagWriter
+from saddle_planner.bag.writer_process import BagFiles
 from std_msgs.msg import Float64
 import yaml
 
@@ -198,21 +197,14 @@ def test_a_torn_file_keeps_every_chunk_flushed_before_the_tear(tmp_path):
     assert bag.torn and 0 < bag.message_count < 1517
 
 
-# ---- the session writer's batches (bag/writer.py) ---------------------------------------------
+# ---- the session bag's files, batch by batch (bag/writer_process.py) -------------------------
 def float_topic(name):
     return Topic(name, 'std_msgs/msg/Float64')
 
 
-def wait_idle(writer):
-    deadline = time.monotonic() + 10.0
-    while (writer.pending or writer.written + writer.dropped < 3) and \
-            time.monotonic() < deadline:
-        time.sleep(0.01)
-
-
 def test_a_batch_splits_where_max_bag_duration_falls(tmp_path):
-    writer = BagWriter(tmp_path / 'split', [float_topic('/x'), float_topic('/y')],
-                       max_bag_duration=1.0)
+    writer = BagFiles(tmp_path / 'split', [float_topic('/x'), float_topic('/y')],
+                      max_bag_duration=1.0)
     data = serialize_message(Float64(data=1.0))
     batch = [('/x' if i % 2 else '/y', data, 10 ** 18 + i * 10_000_000, 10 ** 18)
              for i in range(350)]                     # 3.5 s in one batch
@@ -229,13 +221,12 @@ def test_a_batch_splits_where_max_bag_duration_falls(tmp_path):
 
 
 def test_a_fault_in_a_batch_counts_every_message_not_on_disk(tmp_path):
-    writer = BagWriter(tmp_path / 'bag', [float_topic('/x')], flush_period=0.05)
+    writer = BagFiles(tmp_path / 'bag', [float_topic('/x')])
     with pytest.raises(ValueError, match="topic '/nope' was not registered"):
         writer.write_batch([('/x', b'', 1, 1), ('/nope', b'', 2, 2)])
     data = serialize_message(Float64(data=1.0))
     writer.write_batch([('/x', data, 1_000, 1_000), ('/x', None, 2_000, 2_000),
                         ('/x', data, 3_000, 3_000)])
-    wait_idle(writer)
     assert writer.error and writer.error.startswith('writer fault: TypeError'), writer.error
     assert (writer.written, writer.dropped) == (0, 3)     # none of the three reached the file
     writer.write_batch([('/x', data, 4_000, 4_000)])
@@ -256,13 +247,12 @@ def small_disk(tmp_path):
 
 
 def test_on_a_full_disk_written_is_what_is_on_disk_and_the_rest_is_dropped(small_disk):
-    writer = BagWriter(small_disk / 'bag', [float_topic('/x')], flush_period=0.05)
+    writer = BagFiles(small_disk / 'bag', [float_topic('/x')])
     sent = 0
     while writer.error is None and sent < 40_000:    # incompressible: 128 KiB fills fast
         writer.write_batch([('/x', os.urandom(200), sent + i, sent + i) for i in range(50)])
-        writer.wake()
+        writer.flush()                              # as the writer process every flush_period
         sent += 50
-        time.sleep(0.01)
     writer.write_batch([('/x', b'late', sent, sent)])
     sent += 1
     writer.close()

@@ -6,15 +6,18 @@ import yaml
 
 from .reader import Bag, BagReadError
 from .topics import Topic
-from .writer import BagWriter
-from ..session import message_class
+from .writer_process import BagFiles
+from ..session import message_class, NS_PER_S
+
+#: Messages `recover` copies per write_batch.
+RECOVER_BATCH = 1000
 
 
 def format_info(info):
     """Return `ros2 bag info`-like text for Bag.info()."""
     start = info['start_ns']
-    started = (time.strftime('%b %d %Y %H:%M:%S', time.localtime(start * 1e-9))
-               + f'.{start % 1_000_000_000:09d}' if start is not None else '-')
+    started = (time.strftime('%b %d %Y %H:%M:%S', time.localtime(start / NS_PER_S))
+               + f'.{start % NS_PER_S:09d}' if start is not None else '-')
     lines = [f'Files:             {info["files"][0]}']
     lines += [f'                   {name}' for name in info['files'][1:]]
     lines += [f'Storage id:        {info["storage"]}' + ('  (torn: no index, read by scanning)'
@@ -62,11 +65,14 @@ def recover(path, out):
         except (yaml.YAMLError, KeyError, TypeError, AttributeError):
             custom = {}
     extra = {name: values for name, values in bag.metadata.items() if name != 'rosbag2'}
-    writer = BagWriter(out, topics, custom_data=custom, mcap_metadata=extra)
+    writer = BagFiles(out, topics, custom_data=custom, mcap_metadata=extra)
+    batch = []
     for topic, _, data, log_time, publish_time in bag.messages():
-        while writer.pending > 10_000:
-            time.sleep(0.005)
-        writer.write(topic, data, log_time, publish_time)
+        batch.append((topic, data, log_time, publish_time))
+        if len(batch) >= RECOVER_BATCH:
+            writer.write_batch(batch)
+            batch = []
+    writer.write_batch(batch)
     writer.close()
     if writer.error:
         raise OSError(f'{out}: {writer.error}')
@@ -76,7 +82,7 @@ def recover(path, out):
 def lost_text(after, before, start_ns):
     """Describe one lost span of Bag.lost (log times, ns) in a line, in s from `start_ns`."""
     def when(ns):
-        return f'{(ns - start_ns) * 1e-9:.3f} s (log time {ns} ns)'
+        return f'{(ns - start_ns) / NS_PER_S:.3f} s (log time {ns} ns)'
     first = 'the start of its file' if after is None else when(after)
     last = 'the end of its file' if before is None else when(before)
     return f'messages logged after {first} and before {last}'

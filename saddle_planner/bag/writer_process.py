@@ -1,35 +1,58 @@
 """
-The session writer in a process of its own, so that its Python work never holds the tick's GIL.
+The session writer: a bag written by a process of its own, so that it never holds the tick's GIL.
 
-The node's side (`BagWriterProcess`) has BagWriter's interface: `write()` appends to a list (never
-blocks), and a sender thread hands the list over every `batch_period` as one pickled batch on the
-child's stdin: one small pickle per batch is all the Python work logging leaves in the node. The
-child runs a BagWriter (MCAP chunks, CRCs, compression, flushes and metadata.yaml every
-`flush_period`) and reports its counts and any error back on its stdout.
+A session is logged in three layers: node/session_log.py says what goes into the bag, this
+module gets the messages out of the node and lays the bag out as rosbag2 does (files, splits,
+metadata.yaml), and bag/mcap_file.py encodes one MCAP file.
 
-The child runs under SCHED_IDLE (threads it starts inherit it): it only uses CPU time that no
-normal thread wants, so it never delays the tick's wake-up. On a saturated machine logging falls
-behind before setpoints do; the backlog waits in the node's queue (`pending`, reported in
-diagnostics) and beyond QUEUE_LIMIT messages are dropped and counted.
+The node's side (`BagWriterProcess`): `write()` appends to a queue (never blocks), and a sender
+thread hands the queue over every `batch_period` as one pickled batch on the child's stdin: one
+small pickle per batch is all the Python work logging leaves in the node. The child (`_child`, one
+thread) writes each batch into the open MCAP chunk as it comes (`BagFiles`), and every
+`flush_period` writes the chunk, flushes the file and atomically rewrites metadata.yaml, so that
+after SIGKILL the bag opens with at most that period lost; then it reports its counts and any
+error back on its stdout.
 
-Crash safety: if the node dies, even by SIGKILL, the child reads to the end of its input and
-finishes the bag with everything it was sent (at most one batch is lost). If the child dies, the
-node's writes fail over to counting `dropped`, `error` says so, and setpoints go on. The child
-ignores SIGINT and SIGTERM: a Ctrl-C in the terminal reaches the whole process group, and the
-child must outlive the node long enough to finish the bag.
+The child runs under SCHED_IDLE: it only uses CPU time that no normal thread wants, so it never
+delays the tick's wake-up. On a saturated machine logging falls behind before setpoints do; the
+backlog waits in the node's queue (`pending`, reported in diagnostics) and beyond QUEUE_LIMIT
+messages are dropped and counted.
+
+Faults: a disk error (or any other fault of the writing) stops logging, never the node: it is
+kept in `error` and every message after it is counted in `dropped`. If the node dies, even by
+SIGKILL, the child reads to the end of its input and finishes the bag with everything it was sent
+(at most one batch is lost). If the child dies, the node's writes fail over to counting
+`dropped`, `error` says so, and setpoints go on. The child ignores SIGINT and SIGTERM: a Ctrl-C in
+the terminal reaches the whole process group, and the child must outlive the node long enough to
+finish the bag.
+
+`BagFiles`, the child's part, is also the offline writer (`gait bag recover`): the same bag,
+written in the caller's thread. It alone imports bag/mcap_file.py (and with it `mcap` and
+`zstandard`), when it opens a file: the node imports this module, and runs with logging off
+where those are not installed.
 """
 
 import collections
+import dataclasses
 import os
 import pickle
+import select
 import signal
 import struct
 import subprocess
 import sys
 import threading
+import time
+
+import yaml
 
 from .topics import BagError
+from ..session import NS_PER_S
 
+ROS_DISTRO = 'jazzy'
+#: The rosbag2_bagfile_information version written (Jazzy's).
+METADATA_VERSION = 9
+_DUMPER = getattr(yaml, 'CSafeDumper', yaml.SafeDumper)
 _LENGTH = struct.Struct('<Q')
 #: Most messages the node's side holds for the child; beyond, writes are dropped and counted.
 QUEUE_LIMIT = 200_000
@@ -37,6 +60,8 @@ QUEUE_LIMIT = 200_000
 BACKLOG_WARNING = 20_000
 #: How long the node waits for the child to create the bag, and to finish it at close (s).
 START_TIMEOUT, CLOSE_TIMEOUT = 30.0, 30.0
+#: Most bytes the child reads from its input at a time.
+_READ_SIZE = 1 << 20
 
 
 def _send(stream, item):
@@ -55,7 +80,7 @@ def _receive(stream):
 
 
 class BagWriterProcess:
-    """BagWriter's interface, the writing done by a child process; see module docstring."""
+    """The session bag, written by a child process; see module docstring."""
 
     def __init__(self, directory, topics, custom_data=None, mcap_metadata=None,
                  max_bag_size=0, max_bag_duration=0.0, flush_period=0.25, batch_period=0.05):
@@ -204,6 +229,245 @@ class BagWriterProcess:
             self.error = text
 
 
+# ---- the child's side: the bag's files ----------------------------------------------------
+@dataclasses.dataclass
+class FileRecord:
+    """One MCAP file of the bag as metadata.yaml lists it."""
+
+    path: str                   # relative to the bag directory
+    first_ns: int = None        # the first and last log time in it; None: no message yet
+    last_ns: int = None
+    count: int = 0
+
+
+class BagFiles:
+    """
+    Write `<directory>/<name>_<N>.mcap` and `metadata.yaml`, in the caller's thread.
+
+    `write_batch` adds messages to the open chunk (a new file where a split falls); `flush`
+    writes the chunk and rewrites metadata.yaml; `close` finishes the last file with its index.
+    A fault is kept in `error` (never raised) and every message not on disk counted in `dropped`.
+    """
+
+    def __init__(self, directory, topics, custom_data=None, mcap_metadata=None,
+                 max_bag_size=0, max_bag_duration=0.0):
+        self.directory = os.path.abspath(directory)
+        self.name = os.path.basename(self.directory.rstrip(os.sep))
+        if os.path.exists(self.directory):
+            raise BagError(f'log directory {self.directory} already exists; rosbag2 bags need '
+                           f'a new directory')
+        try:
+            os.makedirs(self.directory)
+        except OSError as error:
+            raise BagError(f'cannot create log directory {self.directory}: '
+                           f'{error.strerror}') from None
+        self.topics = {topic.name: topic for topic in topics}
+        self.custom_data = dict(custom_data or {})
+        self.mcap_metadata = dict(mcap_metadata or {})
+        self.max_bag_size = max_bag_size
+        self.max_bag_duration = max_bag_duration
+        self._max_duration_ns = max_bag_duration * NS_PER_S
+        self.error = None
+        self.dropped = 0
+        self.written = 0
+        self.files = []                 # FileRecord of each file, the open one last
+        self._file = self._stream = None
+        self._first_ns = self._last_ns = None
+        self._closed = False
+        self._open_file()
+        self._write_metadata_yaml()
+
+    def write_batch(self, messages):
+        """Write (topic, data, log_time_ns, publish_time_ns) messages in order (see class)."""
+        unknown = {message[0] for message in messages}.difference(self.topics)
+        if unknown:
+            raise ValueError(f'bag writer: topic {sorted(unknown)[0]!r} was not registered; '
+                             f'registered: {", ".join(sorted(self.topics))}')
+        if self.error is not None or self._closed:
+            self.dropped += len(messages)
+            return
+        try:
+            self._write_messages(messages)
+        except Exception as error:     # a disk error or a bug: either way, say so
+            self._fail(error)
+
+    def flush(self):
+        """Write the open chunk, flush the file and rewrite metadata.yaml (see class)."""
+        if self.error is not None or self._closed:
+            return
+        try:
+            self._file.flush()
+            self._stream.flush()
+            self._write_metadata_yaml()
+        except Exception as error:
+            self._fail(error)
+
+    def close(self):
+        """Finish the open file with its index and write the final metadata.yaml."""
+        if self._closed:
+            return
+        self._closed = True
+        if self.error is None:
+            try:
+                self._finish_file()
+                self._write_metadata_yaml()
+            except Exception as error:
+                self._fail(error)
+
+    def _fail(self, error):
+        if isinstance(error, OSError):
+            self.error = (f'{error.strerror or error} '
+                          f'({getattr(error, "filename", "") or "bag"})')
+        else:
+            self.error = f'writer fault: {type(error).__name__}: {error}'
+        lost = self._file.open_messages if self._file is not None else 0
+        self.written -= lost                    # counted when added, never reached the file
+        self.dropped += lost
+        try:
+            self._stream.close()
+        except Exception:
+            pass
+
+    def _write_messages(self, messages):
+        """Write messages in order, a new file wherever a split falls between them."""
+        start = 0               # messages[start:] are not in the file yet
+        try:
+            while start < len(messages):
+                if self._needs_split(messages[start][2]):
+                    self._finish_file()
+                    self._open_file()
+                end = self._file_end(messages, start)
+                part = messages[start:end] if start or end < len(messages) else messages
+                self._file.add_messages(part, self._channels)
+                start = end     # in the open chunk now: a fault counts them (_fail)
+                times = [message[2] for message in part]
+                first, last = min(times), max(times)
+                record = self.files[-1]
+                record.first_ns = first if record.first_ns is None else min(record.first_ns,
+                                                                            first)
+                record.last_ns = last if record.last_ns is None else max(record.last_ns, last)
+                record.count += len(part)
+                for topic, count in collections.Counter(m[0] for m in part).items():
+                    self.topics[topic].count += count
+                self.written += len(part)
+                self._first_ns = first if self._first_ns is None else min(self._first_ns, first)
+                self._last_ns = last if self._last_ns is None else max(self._last_ns, last)
+                if self._file.chunk_full:
+                    self._file.flush()
+        except Exception:
+            self.dropped += len(messages) - start
+            raise
+
+    def _file_end(self, messages, start):
+        """Return where max_bag_duration ends this file in `messages` (len(messages): not)."""
+        if not self.max_bag_duration:
+            return len(messages)
+        first = self.files[-1].first_ns
+        first = messages[start][2] if first is None else first
+        for index in range(start + 1, len(messages)):
+            if messages[index][2] - first >= self._max_duration_ns:
+                return index
+        return len(messages)
+
+    def _needs_split(self, log_time_ns):
+        record = self.files[-1]
+        if record.count == 0:
+            return False
+        if self.max_bag_size and self._file.size >= self.max_bag_size:
+            return True
+        return bool(self.max_bag_duration and record.first_ns is not None
+                    and log_time_ns - record.first_ns >= self._max_duration_ns)
+
+    def _open_file(self):
+        from .mcap_file import McapFile         # mcap and zstandard: see module docstring
+        path = os.path.join(self.directory, f'{self.name}_{len(self.files)}.mcap')
+        self._stream = open(path, 'wb')
+        mcap = McapFile(self._stream, profile='ros2', library='saddle_planner')
+        self._channels = {}
+        for topic in self.topics.values():
+            # A channel recorded without a schema (id 0 in MCAP) is copied as it was.
+            schema = mcap.register_schema(topic.type_name, 'ros2msg', topic.definition()) \
+                if topic.type_name or topic.schema else 0
+            self._channels[topic.name] = mcap.register_channel(
+                topic.name, 'cdr', schema, {
+                    'offered_qos_profiles': yaml.safe_dump(topic.qos, sort_keys=False),
+                    'topic_type_hash': topic.type_hash})
+        mcap.add_metadata('rosbag2', {'serialized_metadata': self._metadata_text()})
+        for name, values in self.mcap_metadata.items():
+            mcap.add_metadata(name, values)
+        self._file = mcap
+        self.files.append(FileRecord(os.path.basename(path)))
+
+    def _finish_file(self):
+        self._file.add_metadata('rosbag2', {'serialized_metadata': self._metadata_text()})
+        self._file.finish()
+        self._stream.close()
+
+    def metadata(self):
+        """Return the `rosbag2_bagfile_information` mapping, version 9."""
+        start = self._first_ns or 0
+        duration = (self._last_ns - self._first_ns) if self._first_ns is not None else 0
+        return {'rosbag2_bagfile_information': {
+            'version': METADATA_VERSION,
+            'storage_identifier': 'mcap',
+            'duration': {'nanoseconds': duration},
+            'starting_time': {'nanoseconds_since_epoch': start},
+            'message_count': self.written,
+            'topics_with_message_count': [
+                {'topic_metadata': topic.metadata(), 'message_count': topic.count}
+                for topic in self.topics.values()],
+            'compression_format': '',
+            'compression_mode': '',
+            'relative_file_paths': [record.path for record in self.files],
+            'files': [{'path': record.path,
+                       'starting_time': {'nanoseconds_since_epoch': record.first_ns or 0},
+                       'duration': {'nanoseconds': (record.last_ns - record.first_ns)
+                                    if record.first_ns is not None else 0},
+                       'message_count': record.count}
+                      for record in self.files],
+            'custom_data': self.custom_data,
+            'ros_distro': ROS_DISTRO,
+        }}
+
+    def _metadata_text(self):
+        # libyaml's dumper: the same text 5x faster (this runs at every flush).
+        return yaml.dump(self.metadata(), Dumper=_DUMPER, sort_keys=False)
+
+    def _write_metadata_yaml(self):
+        path = os.path.join(self.directory, 'metadata.yaml')
+        temporary = path + '.tmp'
+        with open(temporary, 'w', encoding='utf-8') as stream:
+            stream.write(self._metadata_text())
+        os.replace(temporary, path)
+
+
+# ---- the child process -------------------------------------------------------------------
+class _Input:
+    """The child's stdin as frames, read with a timeout (so that flushes keep their period)."""
+
+    def __init__(self, fd):
+        self.fd, self.ended = fd, False
+        self._buffer = bytearray()
+
+    def items(self, timeout):
+        """Return the items complete after waiting up to `timeout` s for input (None: no limit)."""
+        if not self.ended and select.select([self.fd], [], [], timeout)[0]:
+            data = os.read(self.fd, _READ_SIZE)
+            if data:
+                self._buffer += data
+            else:
+                self.ended = True           # a torn last frame is dropped with the rest
+        found, buffer = [], self._buffer
+        while len(buffer) >= _LENGTH.size:
+            size = _LENGTH.unpack_from(buffer)[0]
+            end = _LENGTH.size + size
+            if len(buffer) < end:
+                break
+            found.append(pickle.loads(buffer[_LENGTH.size:end]))
+            del buffer[:end]
+        return found
+
+
 def _child():
     """Run in the writer process: read the set-up, then batches, until the end of stdin."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -214,40 +478,47 @@ def _child():
         os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
     except (OSError, AttributeError):
         os.nice(19)
-    from .writer import BagWriter
-    source, reports = sys.stdin.buffer, sys.stdout.buffer
-    setup = _receive(source)
-    if setup is None:
+    source, reports = _Input(sys.stdin.buffer.fileno()), sys.stdout.buffer
+    items = []
+    while not items and not source.ended:
+        items = source.items(None)
+    if not items:
         return 1
+    setup, batches = items[0], items[1:]
     try:
-        writer = BagWriter(setup['directory'], setup['topics'], setup['custom_data'],
-                           setup['mcap_metadata'], setup['max_bag_size'],
-                           setup['max_bag_duration'], setup['flush_period'])
+        bag = BagFiles(setup['directory'], setup['topics'], setup['custom_data'],
+                       setup['mcap_metadata'], setup['max_bag_size'],
+                       setup['max_bag_duration'])
     except (BagError, OSError) as error:
         _send(reports, {'start_error': str(error)})
         return 2
-    _send(reports, {'directory': writer.directory})
-    done, report_lock = threading.Event(), threading.Lock()
+    _send(reports, {'directory': bag.directory})
+    listening = True
 
     def report():
-        with report_lock:
-            _send(reports, {'written': writer.written, 'dropped': writer.dropped,
-                            'error': writer.error})
-
-    def report_now_and_then():
-        while not done.wait(setup['flush_period']):
-            report()
-    reporter = threading.Thread(target=report_now_and_then, daemon=True)
-    reporter.start()
+        nonlocal listening
+        if listening:
+            try:
+                _send(reports, {'written': bag.written, 'dropped': bag.dropped,
+                                'error': bag.error})
+            except OSError:            # the node is gone: finish the bag all the same
+                listening = False
+    period = setup['flush_period']
+    next_flush, reported_error = time.monotonic() + period, None
     while True:
-        batch = _receive(source)
-        if batch is None:
+        for batch in batches:
+            bag.write_batch(batch)
+        if source.ended:
             break
-        writer.write_batch(batch)
-        writer.wake()
-    writer.close()
-    done.set()
-    reporter.join()
+        if time.monotonic() >= next_flush:
+            bag.flush()
+            report()
+            next_flush = time.monotonic() + period
+        elif bag.error != reported_error:
+            report()
+        reported_error = bag.error
+        batches = source.items(max(next_flush - time.monotonic(), 0.0))
+    bag.close()
     report()
     return 0
 
