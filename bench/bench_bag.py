@@ -266,8 +266,8 @@ def damage_copy(bag, directory):
     while pos >= 0:
         header = chunk_header(data, pos)
         if header is not None:
-            chunks.append((pos, header[6]))
-            pos = header[6]
+            chunks.append((pos, header.end))
+            pos = header.end
         pos = data.find(b'\x06', pos + 1)
     random.seed(19)
     picked = sorted(random.sample(range(1, len(chunks) - 1), 41))

@@ -61,8 +61,8 @@ def original(tmp_path_factory):
         if header is not None:
             messages = {(m.channel_id, m.log_time) for m in chunk_records(data, pos, header)
                         if hasattr(m, 'log_time')}
-            chunks.append((pos, header[6], messages))
-            pos = header[6]
+            chunks.append((pos, header.end, messages))
+            pos = header.end
         pos = data.find(b'\x06', pos + 1)
     assert len(chunks) >= SECONDS / CHUNK_S - 1, len(chunks)
     return path, data, chunks

@@ -16,23 +16,34 @@ import mmap
 import os
 import re
 import struct
+from typing import NamedTuple
 import zlib
 
 from mcap.data_stream import ReadDataStream
+from mcap.opcode import Opcode
 from mcap.records import Channel, Chunk, DataEnd, Footer, Message, Metadata, Schema
 from mcap.stream_reader import breakup_chunk
+from mcap.writer import MCAP0_MAGIC as MAGIC
 import yaml
 
-MAGIC = b'\x89MCAP0\r\n'
-#: MCAP opcodes (https://mcap.dev/spec): the records this reader parses, and the known rest.
-HEADER, FOOTER, SCHEMA, CHANNEL, MESSAGE, CHUNK, MESSAGE_INDEX = 1, 2, 3, 4, 5, 6, 7
-CHUNK_INDEX, ATTACHMENT, ATTACHMENT_INDEX, STATISTICS, METADATA = 8, 9, 10, 11, 12
-METADATA_INDEX, SUMMARY_OFFSET, DATA_END = 13, 14, 15
-KNOWN_OPCODES = frozenset(range(1, 16))
-_PARSERS = {SCHEMA: Schema, CHANNEL: Channel, CHUNK: Chunk, DATA_END: DataEnd,
-            METADATA: Metadata, FOOTER: Footer}
-_FOOTER_SIZE = 1 + 8 + 8 + 8 + 4          # opcode, length, summary_start, offsets, crc
-_U64 = struct.Struct('<Q')
+from ..session import NS_PER_S
+
+#: The record types of MCAP (https://mcap.dev/spec); the ones this reader parses, by class.
+KNOWN_OPCODES = frozenset(Opcode)
+_PARSERS = {Opcode.SCHEMA: Schema, Opcode.CHANNEL: Channel, Opcode.CHUNK: Chunk,
+            Opcode.DATA_END: DataEnd, Opcode.METADATA: Metadata, Opcode.FOOTER: Footer}
+_U16, _U32, _U64 = struct.Struct('<H'), struct.Struct('<I'), struct.Struct('<Q')
+#: Every record starts with its opcode (1 byte) and the length of the rest (8 bytes).
+_RECORD_HEAD = 1 + _U64.size
+#: A footer record: its head, then summary start, summary offset start and summary CRC.
+_FOOTER_SIZE = _RECORD_HEAD + 2 * _U64.size + _U32.size
+#: The shortest message record body: channel id, sequence, log time and publish time.
+_MESSAGE_MIN = _U16.size + _U32.size + 2 * _U64.size
+#: A message index body: channel id and the byte length of its entries, then the entries
+#: (log time and offset each).
+_INDEX_HEAD, _INDEX_ENTRY = _U16.size + _U32.size, 2 * _U64.size
+#: The shortest header or attachment body this reader believes (bytes).
+_SHORTEST_BODY = 8
 
 
 class BagReadError(ValueError):
@@ -105,18 +116,24 @@ def bag_files(path):
     for name in files:
         try:
             with open(name, 'rb') as stream:
-                head = stream.read(8)
+                head = stream.read(len(MAGIC))
         except OSError as error:
             raise BagReadError(f'{name}: cannot read: {error.strerror}') from None
         if head != MAGIC:
-            raise BagReadError(f'{name}: not an MCAP file (it starts with {head[:8]!r})')
+            raise BagReadError(f'{name}: not an MCAP file (it starts with {head!r})')
     return files
+
+
+def _record_at(data, pos):
+    """Return the opcode, body length and end offset of the record framed at `pos`."""
+    length = _U64.unpack_from(data, pos + 1)[0]
+    return data[pos], length, pos + _RECORD_HEAD + length
 
 
 def _parse(opcode, body):
     """Parse one record body (a bytes-like) with mcap's record classes."""
     stream = ReadDataStream(io.BytesIO(body))
-    if opcode == MESSAGE:
+    if opcode == Opcode.MESSAGE:
         return Message.read(stream, len(body))
     return _PARSERS[opcode].read(stream)
 
@@ -124,8 +141,8 @@ def _parse(opcode, body):
 def _parse_exact(opcode, body):
     """Parse a record that must fill its body exactly (framing is trusted only then)."""
     stream = ReadDataStream(io.BytesIO(body))
-    if opcode == MESSAGE:
-        if len(body) < 22:
+    if opcode == Opcode.MESSAGE:
+        if len(body) < _MESSAGE_MIN:
             raise ValueError('message record too short')
         return Message.read(stream, len(body))
     record = _PARSERS[opcode].read(stream)
@@ -136,51 +153,68 @@ def _parse_exact(opcode, body):
 
 #: A chunk record's fixed head after opcode and length: start, end, size, crc, compression.
 _CHUNK_HEAD = struct.Struct('<QQQII')
-_COMPRESSIONS = {0: b'', 4: b'zstd', 3: b'lz4'}
+#: The compressions a chunk may name, by the length of the name (all lengths differ).
+_COMPRESSIONS = {len(name): name for name in (b'', b'zstd', b'lz4')}
 #: Records of the data section that carry no CRC: trusted when they parse exactly.
-_DATA_RECORDS = frozenset((HEADER, SCHEMA, CHANNEL, MESSAGE, MESSAGE_INDEX, ATTACHMENT, METADATA))
+_DATA_RECORDS = frozenset((Opcode.HEADER, Opcode.SCHEMA, Opcode.CHANNEL, Opcode.MESSAGE,
+                           Opcode.MESSAGE_INDEX, Opcode.ATTACHMENT, Opcode.METADATA))
+#: Records the walk steps through in the data section: those, and its end or the footer.
+_DATA_SECTION = _DATA_RECORDS | {Opcode.DATA_END, Opcode.FOOTER}
 #: Records of the summary section (after DataEnd), up to the footer.
-_SUMMARY_RECORDS = frozenset((SCHEMA, CHANNEL, CHUNK_INDEX, ATTACHMENT_INDEX, METADATA_INDEX,
-                              STATISTICS, SUMMARY_OFFSET))
+_SUMMARY_RECORDS = frozenset((Opcode.SCHEMA, Opcode.CHANNEL, Opcode.CHUNK_INDEX,
+                              Opcode.ATTACHMENT_INDEX, Opcode.METADATA_INDEX, Opcode.STATISTICS,
+                              Opcode.SUMMARY_OFFSET))
 #: Largest uncompressed chunk believed (bytes).
 _MAX_CHUNK = 1 << 32
 
 
+class ChunkHeader(NamedTuple):
+    """A chunk record's header, its lengths checked (`chunk_header`)."""
+
+    start: int                  # first and last log time in the chunk (ns)
+    stop: int
+    raw_size: int               # uncompressed size of its records (bytes)
+    crc: int                    # CRC32 of the uncompressed records (0: none)
+    compression: str
+    records_at: int             # where its (compressed) records start and end in the file
+    end: int                    # where the chunk record ends
+
+
 def chunk_header(data, pos):
     """
-    Return (start, end, uncompressed size, crc, compression, records at, records end) or None.
+    Return the ChunkHeader of a chunk record at `pos`, or None if there is none.
 
     Only arithmetic on the header: a chunk is believed only if every length in it adds up to
     the record length, so that a resync can test each candidate byte cheaply (no copy, no
     decompression) and decompress only the real chunks.
     """
     size = len(data)
-    if pos + 9 + _CHUNK_HEAD.size + 8 > size or data[pos] != CHUNK:
+    if pos + _RECORD_HEAD + _CHUNK_HEAD.size + _U64.size > size or data[pos] != Opcode.CHUNK:
         return None
-    length = _U64.unpack_from(data, pos + 1)[0]
-    end = pos + 9 + length
+    _, _, end = _record_at(data, pos)
     if end > size:
         return None
-    start, stop, raw_size, crc, name_length = _CHUNK_HEAD.unpack_from(data, pos + 9)
+    start, stop, raw_size, crc, name_length = _CHUNK_HEAD.unpack_from(data, pos + _RECORD_HEAD)
     compression = _COMPRESSIONS.get(name_length)
-    at = pos + 9 + _CHUNK_HEAD.size
+    at = pos + _RECORD_HEAD + _CHUNK_HEAD.size
     if compression is None or data[at:at + name_length] != compression or start > stop or \
             raw_size > _MAX_CHUNK:
         return None
     at += name_length
-    records = _U64.unpack_from(data, at)[0] if at + 8 <= size else -1
-    if at + 8 + records != end:
+    records = _U64.unpack_from(data, at)[0] if at + _U64.size <= size else -1
+    at += _U64.size
+    if at + records != end:
         return None
-    return start, stop, raw_size, crc, compression.decode(), at + 8, end
+    return ChunkHeader(start, stop, raw_size, crc, compression.decode(), at, end)
 
 
 def chunk_records(data, pos, header, require_crc=False):
     """Return the records of the chunk at `pos` if its CRC holds, else raise (ValueError...)."""
-    start, stop, raw_size, crc, compression, at, end = header
-    if require_crc and not crc:
+    if require_crc and not header.crc:
         raise ValueError('no CRC to check')
-    chunk = Chunk(compression=compression, data=data[at:end], message_start_time=start,
-                  message_end_time=stop, uncompressed_crc=crc, uncompressed_size=raw_size)
+    chunk = Chunk(compression=header.compression, data=data[header.records_at:header.end],
+                  message_start_time=header.start, message_end_time=header.stop,
+                  uncompressed_crc=header.crc, uncompressed_size=header.raw_size)
     return breakup_chunk(chunk, validate_crc=True)
 
 
@@ -208,29 +242,29 @@ class _FileWalker:
         """Schemas and channels of the summary section, if its CRC holds ({} otherwise)."""
         size = len(data)
         found = {}
-        at = size - 8 - _FOOTER_SIZE
-        if size < len(MAGIC) * 2 + _FOOTER_SIZE or data[size - 8:] != MAGIC or \
-                data[at] != FOOTER:
+        at = size - len(MAGIC) - _FOOTER_SIZE
+        if size < len(MAGIC) * 2 + _FOOTER_SIZE or data[size - len(MAGIC):] != MAGIC or \
+                data[at] != Opcode.FOOTER:
             return found
         try:
-            footer = _parse(FOOTER, data[at + 9:at + _FOOTER_SIZE])
+            footer = _parse(Opcode.FOOTER, data[at + _RECORD_HEAD:at + _FOOTER_SIZE])
         except Exception:
             return found
         self.bag_file.intact = True
         if not footer.summary_start or not footer.summary_start < at:
             return found
         if footer.summary_crc and zlib.crc32(
-                data[footer.summary_start:size - 8 - 4]) != footer.summary_crc:
+                data[footer.summary_start:size - len(MAGIC) - _U32.size]) != \
+                footer.summary_crc:
             return found            # the walk reports it
         pos = footer.summary_start
-        while pos + 9 <= at:
-            opcode, length = data[pos], _U64.unpack_from(data, pos + 1)[0]
-            end = pos + 9 + length
+        while pos + _RECORD_HEAD <= at:
+            opcode, _, end = _record_at(data, pos)
             if end > at:
                 break
-            if opcode in (SCHEMA, CHANNEL):
+            if opcode in (Opcode.SCHEMA, Opcode.CHANNEL):
                 try:
-                    record = _parse(opcode, data[pos + 9:end])
+                    record = _parse(opcode, data[pos + _RECORD_HEAD:end])
                     found[(opcode, record.id)] = record
                 except Exception:
                     pass
@@ -265,11 +299,10 @@ class _FileWalker:
             yield 'record', record
         pos = len(MAGIC)
         while pos < size:
-            if size - pos < 9:
+            if size - pos < _RECORD_HEAD:
                 return self._torn(pos, size)
-            opcode, length = data[pos], _U64.unpack_from(data, pos + 1)[0]
-            end = pos + 9 + length
-            if opcode == CHUNK:
+            opcode, length, end = _record_at(data, pos)
+            if opcode == Opcode.CHUNK:
                 header = chunk_header(data, pos)
                 if header is None:
                     pos = self._resync(data, pos, 'damaged chunk framing' if end <= size
@@ -278,16 +311,16 @@ class _FileWalker:
                 try:
                     records = chunk_records(data, pos, header)
                 except Exception as error:
-                    self.note(f'chunk at byte {pos} (log times {header[0]}-{header[1]} ns): '
+                    self.note(f'chunk at byte {pos} (log times {header.start}-{header.stop} ns): '
                               f'{type(error).__name__}: {error}; skipped')
                     # Its length may be what was damaged: look from the next byte on.
                     pos = self._resync(data, pos, 'a damaged chunk', noted=True)
                     continue
                 if self._accept(data, pos, header, records):
-                    yield 'chunk', header[0], records
+                    yield 'chunk', header.start, records
                 pos = end
                 continue
-            if end > size or opcode not in _DATA_RECORDS | {DATA_END, FOOTER}:
+            if end > size or opcode not in _DATA_SECTION:
                 what = (f'unknown record type {opcode}' if opcode not in KNOWN_OPCODES else
                         f'a record of type {opcode} in the data section' if end <= size else
                         f'a record of {length} bytes running past the end of the file'
@@ -296,22 +329,23 @@ class _FileWalker:
                 pos = self._resync(data, pos, what)
                 continue
             try:
-                record = _parse_exact(opcode, data[pos + 9:end]) if opcode in _PARSERS else None
-                if opcode == MESSAGE_INDEX:
+                record = (_parse_exact(opcode, data[pos + _RECORD_HEAD:end])
+                          if opcode in _PARSERS else None)
+                if opcode == Opcode.MESSAGE_INDEX:
                     _check_message_index(data, pos, length)
-                elif opcode in (HEADER, ATTACHMENT) and length < 8:
+                elif opcode in (Opcode.HEADER, Opcode.ATTACHMENT) and length < _SHORTEST_BODY:
                     raise ValueError('too short')
             except Exception as error:
                 pos = self._resync(data, pos, f'unreadable record of type {opcode} ({error})')
                 continue
-            if opcode == DATA_END:
+            if opcode == Opcode.DATA_END:
                 self._close_gap(None)
                 if record.data_section_crc and zlib.crc32(data[:pos]) != \
                         record.data_section_crc:
                     self.note('data section CRC mismatch (some bytes outside chunks, or '
                               'in chunks skipped above, are damaged)')
                 return self._summary_walk(data, end)
-            if opcode == FOOTER:
+            if opcode == Opcode.FOOTER:
                 return self._after_footer(data, pos, end)
             if isinstance(record, Message):
                 self._close_gap(record.log_time)
@@ -323,16 +357,18 @@ class _FileWalker:
 
     def _accept(self, data, pos, header, records):
         """Close a gap before this intact chunk; False if it is an exact copy of an earlier one."""
-        self._close_gap(header[0])
-        identity = header[:4] + (header[6] - header[5],)
+        self._close_gap(header.start)
+        identity = (header.start, header.stop, header.raw_size, header.crc,
+                    header.end - header.records_at)
         first = self.seen.setdefault(identity, pos)
-        if first != pos and data[first:first + header[6] - pos] == data[pos:header[6]]:
+        if first != pos and data[first:first + header.end - pos] == data[pos:header.end]:
             count = sum(isinstance(r, Message) for r in records)
             self.note(f'chunk at byte {pos} is an exact copy of the chunk at byte {first} (log '
-                      f'times {header[0]}-{header[1]} ns): its {count} duplicate messages '
+                      f'times {header.start}-{header.stop} ns): its {count} duplicate messages '
                       f'dropped')
             return False
-        self.last_time = header[1] if self.last_time is None else max(self.last_time, header[1])
+        self.last_time = header.stop if self.last_time is None else \
+            max(self.last_time, header.stop)
         return True
 
     def _close_gap(self, next_time):
@@ -368,7 +404,8 @@ class _FileWalker:
                     return candidate
             candidate += 1
         # Nothing intact after `pos`. Where a crash tore the file this is the tear, not damage.
-        if (not noted and what.endswith('running past the end of the file')) or size - pos < 9:
+        if (not noted and what.endswith('running past the end of the file')) or \
+                size - pos < _RECORD_HEAD:
             return self._torn(pos, size)
         if not noted:
             self.note(f'byte {pos}: {what}; nothing readable in the {size - pos} bytes after it')
@@ -387,10 +424,9 @@ class _FileWalker:
     def _summary_walk(self, data, pos):
         """After DataEnd: the summary records, the footer and the closing magic."""
         size = len(data)
-        while pos + 9 <= size:
-            opcode, length = data[pos], _U64.unpack_from(data, pos + 1)[0]
-            end = pos + 9 + length
-            if opcode == FOOTER and end <= size:
+        while pos + _RECORD_HEAD <= size:
+            opcode, _, end = _record_at(data, pos)
+            if opcode == Opcode.FOOTER and end <= size:
                 return self._after_footer(data, pos, end)
             if opcode not in _SUMMARY_RECORDS or end > size:
                 break
@@ -404,13 +440,13 @@ class _FileWalker:
         """Check the footer's summary CRC and the closing magic, and report bytes after it."""
         size = len(data)
         try:
-            footer = _parse_exact(FOOTER, data[pos + 9:end])
+            footer = _parse_exact(Opcode.FOOTER, data[pos + _RECORD_HEAD:end])
         except Exception as error:
             self.note(f'byte {pos}: unreadable footer ({error})')
             return size
         if footer.summary_start and footer.summary_crc and (
                 footer.summary_start >= pos or zlib.crc32(
-                    data[footer.summary_start:end - 4]) != footer.summary_crc):
+                    data[footer.summary_start:end - _U32.size]) != footer.summary_crc):
             self.note('summary section CRC mismatch: its index is not trusted')
         if data[end:end + len(MAGIC)] != MAGIC:
             self.note('the closing magic after the footer is damaged')
@@ -423,13 +459,14 @@ class _FileWalker:
         return size
 
 
-_CHUNK_BYTE = bytes((CHUNK,))
+_CHUNK_BYTE = bytes((Opcode.CHUNK,))
 
 
 def _check_message_index(data, pos, length):
     """Check a message index (a channel id and (time, offset) pairs): its lengths add up."""
-    if length < 6 or struct.unpack_from('<I', data, pos + 11)[0] + 6 != length or \
-            (length - 6) % 16:
+    if length < _INDEX_HEAD or \
+            _U32.unpack_from(data, pos + _RECORD_HEAD + _U16.size)[0] + _INDEX_HEAD != length or \
+            (length - _INDEX_HEAD) % _INDEX_ENTRY:
         raise ValueError('its lengths do not add up')
 
 
@@ -478,7 +515,7 @@ class Bag:
     @property
     def duration_s(self):
         """Log time from the first to the last message (s)."""
-        return 0.0 if self.start_ns is None else (self.end_ns - self.start_ns) * 1e-9
+        return 0.0 if self.start_ns is None else (self.end_ns - self.start_ns) / NS_PER_S
 
     def _qos_from_metadata_yaml(self):
         """Older rosbag2 keeps the offered QoS only in metadata.yaml: take it from there."""
