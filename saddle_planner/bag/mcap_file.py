@@ -28,12 +28,15 @@ _RECORD = struct.Struct('<BQ')
 _MESSAGE_FIELDS = _MESSAGE.size - _RECORD.size     # what the record length counts besides data
 #: A message record's opcode, looked up once (`Opcode.MESSAGE` costs ~0.2 us a time).
 _MESSAGE_OPCODE = Opcode.MESSAGE
-#: The footer's length: summary start, summary offset start, summary CRC.
-_FOOTER_LENGTH = 8 + 8 + 4
 #: Default uncompressed chunk size (bytes), as the mcap package's Writer has it.
 CHUNK_SIZE = 1 << 20
 _CHUNK_HEAD = struct.Struct('<QQQI')         # start, end, uncompressed size and CRC
 _U16, _U32, _U64 = struct.Struct('<H'), struct.Struct('<I'), struct.Struct('<Q')
+#: The footer's length: summary start, summary offset start, summary CRC.
+_FOOTER_LENGTH = 2 * _U64.size + _U32.size
+#: A message index entry: log time and offset, kept flat ([time, offset, time, offset...]).
+_INDEX_ENTRY = 2
+_NO_ATTACHMENTS = 0
 _COMPRESSION = 'zstd'
 
 
@@ -129,8 +132,8 @@ class McapFile:
             return
         records = b''.join(self._parts)
         compressed = self._compressor.compress(records)
-        start = min(min(index[0::2]) for index in self._indexes.values())
-        end = max(max(index[0::2]) for index in self._indexes.values())
+        start = min(min(index[0::_INDEX_ENTRY]) for index in self._indexes.values())
+        end = max(max(index[0::_INDEX_ENTRY]) for index in self._indexes.values())
         head = _CHUNK_HEAD.pack(start, end, len(records), zlib.crc32(records))
         chunk = _record(Opcode.CHUNK, head + _string(_COMPRESSION) + _U64.pack(len(compressed))
                         + compressed)
@@ -142,7 +145,7 @@ class McapFile:
             self._write(_record(Opcode.MESSAGE_INDEX, _U16.pack(channel)
                                 + _U32.pack(_U64.size * len(index))
                                 + struct.pack(f'<{len(index)}Q', *index)))
-            self._channel_counts[channel] += len(index) // 2
+            self._channel_counts[channel] += len(index) // _INDEX_ENTRY
         offsets = b''.join(offsets)
         self._chunk_indexes.append(_record(Opcode.CHUNK_INDEX, _U64.pack(start) + _U64.pack(end)
                                            + _U64.pack(chunk_start) + _U64.pack(len(chunk))
@@ -167,7 +170,8 @@ class McapFile:
                           for channel, count in self._channel_counts.items() if count)
         statistics = _record(Opcode.STATISTICS, _U64.pack(sum(self._channel_counts.values()))
                              + _U16.pack(len(self._schemas)) + _U32.pack(len(self._channels))
-                             + _U32.pack(0) + _U32.pack(len(self._metadata_indexes))
+                             + _U32.pack(_NO_ATTACHMENTS)
+                             + _U32.pack(len(self._metadata_indexes))
                              + _U32.pack(len(self._chunk_indexes))
                              + _U64.pack(self._message_start or 0)
                              + _U64.pack(self._message_end or 0)

@@ -62,6 +62,8 @@ BACKLOG_WARNING = 20_000
 START_TIMEOUT, CLOSE_TIMEOUT = 30.0, 30.0
 #: Most bytes the child reads from its input at a time.
 _READ_SIZE = 1 << 20
+#: Where a message tuple (topic, data, log_time_ns, publish_time_ns) holds its topic and log time.
+_TOPIC, _LOG_TIME = 0, 2
 
 
 def _send(stream, item):
@@ -279,7 +281,7 @@ class BagFiles:
 
     def write_batch(self, messages):
         """Write (topic, data, log_time_ns, publish_time_ns) messages in order (see class)."""
-        unknown = {message[0] for message in messages}.difference(self.topics)
+        unknown = {message[_TOPIC] for message in messages}.difference(self.topics)
         if unknown:
             raise ValueError(f'bag writer: topic {sorted(unknown)[0]!r} was not registered; '
                              f'registered: {", ".join(sorted(self.topics))}')
@@ -333,21 +335,21 @@ class BagFiles:
         start = 0               # messages[start:] are not in the file yet
         try:
             while start < len(messages):
-                if self._needs_split(messages[start][2]):
+                if self._needs_split(messages[start][_LOG_TIME]):
                     self._finish_file()
                     self._open_file()
                 end = self._file_end(messages, start)
                 part = messages[start:end] if start or end < len(messages) else messages
                 self._file.add_messages(part, self._channels)
                 start = end     # in the open chunk now: a fault counts them (_fail)
-                times = [message[2] for message in part]
+                times = [message[_LOG_TIME] for message in part]
                 first, last = min(times), max(times)
                 record = self.files[-1]
                 record.first_ns = first if record.first_ns is None else min(record.first_ns,
                                                                             first)
                 record.last_ns = last if record.last_ns is None else max(record.last_ns, last)
                 record.count += len(part)
-                for topic, count in collections.Counter(m[0] for m in part).items():
+                for topic, count in collections.Counter(m[_TOPIC] for m in part).items():
                     self.topics[topic].count += count
                 self.written += len(part)
                 self._first_ns = first if self._first_ns is None else min(self._first_ns, first)
@@ -363,9 +365,9 @@ class BagFiles:
         if not self.max_bag_duration:
             return len(messages)
         first = self.files[-1].first_ns
-        first = messages[start][2] if first is None else first
+        first = messages[start][_LOG_TIME] if first is None else first
         for index in range(start + 1, len(messages)):
-            if messages[index][2] - first >= self._max_duration_ns:
+            if messages[index][_LOG_TIME] - first >= self._max_duration_ns:
                 return index
         return len(messages)
 

@@ -17,11 +17,15 @@ import yaml
 from ..argparsing import OneLineParser
 from ..bag.reader import Bag, BagReadError, refuse_damaged
 from ..ros_entry import run_node
-from ..session import message_class
+from ..session import message_class, NS_PER_S
 
 NODE_NAME = 'saddle_planner_replay'
 #: Longest offset or duration accepted (s): a year, far beyond any bag, still exact in ns.
 LONGEST = 365.0 * 86400.0
+#: Longest the player blocks in the executor between messages, paused or waiting (s).
+SPIN_PERIOD = 0.05
+#: Messages between executor turns at full speed, and between signal checks while seeking.
+SPIN_EVERY, SEEK_CHECK_EVERY = 200, 1000
 
 
 def _policy(kind, value):
@@ -265,8 +269,9 @@ class Player:
     def play_once(self, executor, ok):
         """Play the bag from the start offset to the end or the duration; False if stopped."""
         args = self.args
-        start = self.bag.start_ns + int(args.start_offset * 1e9)
-        end = start + int(args.playback_duration * 1e9) if args.playback_duration > 0 else None
+        start = self.bag.start_ns + int(args.start_offset * NS_PER_S)
+        end = (start + int(args.playback_duration * NS_PER_S) if args.playback_duration > 0
+               else None)
         clock_period = 1.0 / args.clock if args.clock > 0 else None
         anchor_bag, anchor_wall, rate = start, time.monotonic(), self._rate()
         next_clock = anchor_wall
@@ -274,7 +279,7 @@ class Player:
         for topic, _, data, log_time, _ in self.bag.messages(set(self.publishers)):
             if log_time < start:
                 counter += 1
-                if counter % 1000 == 0 and not ok():     # SIGTERM while seeking
+                if counter % SEEK_CHECK_EVERY == 0 and not ok():     # SIGTERM while seeking
                     return False
                 continue
             if end is not None and log_time > end:
@@ -285,22 +290,22 @@ class Player:
                 now = time.monotonic()
                 new_rate = self._rate()
                 if self.paused or new_rate != rate:
-                    bag_now = anchor_bag + int((now - anchor_wall) * rate * 1e9)
+                    bag_now = anchor_bag + int((now - anchor_wall) * rate * NS_PER_S)
                     anchor_bag, anchor_wall, rate = bag_now, now, new_rate
                 if clock_period and now >= next_clock:
-                    self._publish_clock(anchor_bag + int((now - anchor_wall) * rate * 1e9))
+                    self._publish_clock(anchor_bag + int((now - anchor_wall) * rate * NS_PER_S))
                     next_clock = now + clock_period
                 if self.paused:
-                    executor.spin_once(timeout_sec=0.05)
+                    executor.spin_once(timeout_sec=SPIN_PERIOD)
                     continue
-                wait = anchor_wall + (log_time - anchor_bag) * 1e-9 / rate - now
+                wait = anchor_wall + (log_time - anchor_bag) / NS_PER_S / rate - now
                 if wait <= 0.0:
                     break
-                executor.spin_once(timeout_sec=min(wait, 0.05, clock_period or 0.05))
+                executor.spin_once(timeout_sec=min(wait, SPIN_PERIOD, clock_period or SPIN_PERIOD))
             self.publishers[topic].publish(data)
             self.published += 1
             counter += 1
-            if counter % 200 == 0:
+            if counter % SPIN_EVERY == 0:
                 executor.spin_once(timeout_sec=0.0)
         if self.published == published:
             # Nothing in the window: a loop would spin at full speed and never see a signal.
@@ -313,14 +318,14 @@ class Player:
         """Let reliable subscribers acknowledge everything before the writers go away."""
         from rclpy.duration import Duration
         for publisher in self.publishers.values():
-            publisher.wait_for_all_acked(Duration(nanoseconds=int(seconds * 1e9)))
+            publisher.wait_for_all_acked(Duration(nanoseconds=int(seconds * NS_PER_S)))
 
     def _rate(self):
         rate = self.node.get_parameter('rate').value
         return float(rate) if isinstance(rate, (int, float)) and rate > 0 else self.args.rate
 
     def _publish_clock(self, bag_ns):
-        self.clock_msg.clock.sec, self.clock_msg.clock.nanosec = divmod(bag_ns, 1_000_000_000)
+        self.clock_msg.clock.sec, self.clock_msg.clock.nanosec = divmod(bag_ns, NS_PER_S)
         self.clock_pub.publish(self.clock_msg)
 
     def wait_for_subscribers(self, executor, seconds, settle=0.5):
@@ -333,10 +338,10 @@ class Player:
         while time.monotonic() < deadline:
             if all(p.get_subscription_count() > 0 for p in self.publishers.values()):
                 break
-            executor.spin_once(timeout_sec=0.05)
+            executor.spin_once(timeout_sec=SPIN_PERIOD)
         end = time.monotonic() + settle
         while time.monotonic() < end:
-            executor.spin_once(timeout_sec=0.05)
+            executor.spin_once(timeout_sec=SPIN_PERIOD)
 
 
 def main(args=None):
