@@ -67,18 +67,47 @@ _TOPIC, _LOG_TIME = 0, 2
 
 
 def _send(stream, item):
+    """Write one pickled item, framed by its length, to a pipe."""
     data = pickle.dumps(item, protocol=pickle.HIGHEST_PROTOCOL)
     stream.write(_LENGTH.pack(len(data)) + data)
     stream.flush()
 
 
-def _receive(stream):
-    """Return the next item on `stream`, or None at its end (a torn frame counts as the end)."""
-    head = stream.read(_LENGTH.size)
-    if len(head) < _LENGTH.size:
-        return None
-    data = stream.read(_LENGTH.unpack(head)[0])
-    return pickle.loads(data) if len(data) == _LENGTH.unpack(head)[0] else None
+class _Frames:
+    """The items `_send` writes, read from a pipe's file descriptor with a timeout."""
+
+    def __init__(self, fd):
+        self.fd, self.ended = fd, False
+        self._buffer = bytearray()
+
+    def items(self, timeout):
+        """Return the items complete after waiting up to `timeout` s for input (None: no limit)."""
+        if not self.ended and select.select([self.fd], [], [], timeout)[0]:
+            data = os.read(self.fd, _READ_SIZE)
+            if data:
+                self._buffer += data
+            else:
+                self.ended = True           # a torn last frame is dropped with the rest
+        found, buffer = [], self._buffer
+        while len(buffer) >= _LENGTH.size:
+            end = _LENGTH.size + _LENGTH.unpack_from(buffer)[0]
+            if len(buffer) < end:
+                break
+            found.append(pickle.loads(buffer[_LENGTH.size:end]))
+            del buffer[:end]
+        return found
+
+    def first(self, timeout=None):
+        """Return the first item and those that came with it; (None, []) at the end or timeout."""
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while not self.ended:
+            left = None if deadline is None else deadline - time.monotonic()
+            if left is not None and left <= 0:
+                break
+            items = self.items(left)
+            if items:
+                return items[0], items[1:]
+        return None, []
 
 
 class BagWriterProcess:
@@ -114,29 +143,25 @@ class BagWriterProcess:
                 'max_bag_duration': max_bag_duration, 'flush_period': flush_period})
         except OSError:
             pass                                    # the child's answer (or none) says why
-        first = self._first_report()
+        self._reports = _Frames(self._process.stdout.fileno())
+        first, more = self._reports.first(START_TIMEOUT)
+        if first is None and not self._reports.ended:
+            self._process.kill()
+            first = {'start_error': f'the bag writer process did not answer in '
+                                    f'{START_TIMEOUT:g} s'}
+        first = first or {}
         if first.get('start_error') or 'directory' not in first:
             self._process.wait(CLOSE_TIMEOUT)
             raise BagError(first.get('start_error') or 'the bag writer process did not start')
         self.directory = first['directory']
+        for report in more:
+            self._take(report)
         self._reader = threading.Thread(target=self._read_reports, name='saddle_planner_bag_rx',
                                         daemon=True)
         self._sender = threading.Thread(target=self._send_batches,
                                         name='saddle_planner_bag_tx', daemon=True)
         self._reader.start()
         self._sender.start()
-
-    def _first_report(self):
-        result = {}
-        waiter = threading.Thread(target=lambda: result.update(
-            _receive(self._process.stdout) or {}), daemon=True)
-        waiter.start()
-        waiter.join(START_TIMEOUT)
-        if waiter.is_alive():
-            self._process.kill()
-            return {'start_error': f'the bag writer process did not answer in '
-                                   f'{START_TIMEOUT:g} s'}
-        return result
 
     # ---- the caller's side -------------------------------------------------------------
     def write(self, topic, data, log_time_ns, publish_time_ns=None):
@@ -206,18 +231,18 @@ class BagWriterProcess:
                 self._fail(self._death())
 
     def _read_reports(self):
-        stream = self._process.stdout
-        while True:
-            report = _receive(stream)
-            if report is None:
-                break
-            self.written = report.get('written', self.written)
-            self._child_dropped = report.get('dropped', 0)
-            if report.get('error') and self.error is None:
-                self._fail(report['error'])
+        while not self._reports.ended:
+            for report in self._reports.items(None):
+                self._take(report)
         status = self._process.wait()
         if not self._closing.is_set() or status != 0:
             self._fail(self._death(status))
+
+    def _take(self, report):
+        self.written = report.get('written', self.written)
+        self._child_dropped = report.get('dropped', 0)
+        if report.get('error') and self.error is None:
+            self._fail(report['error'])
 
     def _death(self, status=None):
         status = self._process.poll() if status is None else status
@@ -444,32 +469,6 @@ class BagFiles:
 
 
 # ---- the child process -------------------------------------------------------------------
-class _Input:
-    """The child's stdin as frames, read with a timeout (so that flushes keep their period)."""
-
-    def __init__(self, fd):
-        self.fd, self.ended = fd, False
-        self._buffer = bytearray()
-
-    def items(self, timeout):
-        """Return the items complete after waiting up to `timeout` s for input (None: no limit)."""
-        if not self.ended and select.select([self.fd], [], [], timeout)[0]:
-            data = os.read(self.fd, _READ_SIZE)
-            if data:
-                self._buffer += data
-            else:
-                self.ended = True           # a torn last frame is dropped with the rest
-        found, buffer = [], self._buffer
-        while len(buffer) >= _LENGTH.size:
-            size = _LENGTH.unpack_from(buffer)[0]
-            end = _LENGTH.size + size
-            if len(buffer) < end:
-                break
-            found.append(pickle.loads(buffer[_LENGTH.size:end]))
-            del buffer[:end]
-        return found
-
-
 def _child():
     """Run in the writer process: read the set-up, then batches, until the end of stdin."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -480,13 +479,10 @@ def _child():
         os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
     except (OSError, AttributeError):
         os.nice(19)
-    source, reports = _Input(sys.stdin.buffer.fileno()), sys.stdout.buffer
-    items = []
-    while not items and not source.ended:
-        items = source.items(None)
-    if not items:
+    source, reports = _Frames(sys.stdin.buffer.fileno()), sys.stdout.buffer
+    setup, batches = source.first()
+    if setup is None:
         return 1
-    setup, batches = items[0], items[1:]
     try:
         bag = BagFiles(setup['directory'], setup['topics'], setup['custom_data'],
                        setup['mcap_metadata'], setup['max_bag_size'],
