@@ -28,7 +28,7 @@ from rclpy.serialization import serialize_message
 from ros_harness import output_once_publishing, PlannerProcess, record_session
 from saddle_planner.bag.reader import Bag
 from saddle_planner.bag.topics import Topic
-from saddle_planner.bag.writer import BagWriter
+from saddle_planner.bag.writer_process import BagWriterProcess
 from saddle_planner.model import PlannerOptions, StepPlanner
 from saddle_planner.node.parameters import check_parameter_files, node_fully_qualified_name
 from saddle_planner.parameter_file import load_subject_file, ParameterFileError, section_applies
@@ -270,12 +270,12 @@ def test_shutdown_while_walking_walks_to_standing_without_a_gap(tmp_path, probe)
 
 # ---- the session writer ---------------------------------------------------------------------
 def test_writer_refuses_an_unregistered_topic_and_any_fault_is_reported(tmp_path):
-    writer = BagWriter(tmp_path / 'bag', [Topic('/x', 'std_msgs/msg/Float64')],
-                       flush_period=0.05)
+    writer = BagWriterProcess(tmp_path / 'bag', [Topic('/x', 'std_msgs/msg/Float64')],
+                              flush_period=0.05)
     with pytest.raises(ValueError, match="topic '/nope' was not registered"):
         writer.write('/nope', b'', 1)
     writer.write('/x', serialize_message(Float64(data=1.0)), 1_000)
-    writer.write('/x', None, 2_000)          # a fault inside the writer thread (not an OSError)
+    writer.write('/x', None, 2_000)          # a fault inside the writer process (not an OSError)
     writer.write('/x', serialize_message(Float64(data=2.0)), 3_000)
     deadline = time.monotonic() + 5.0
     while writer.error is None and time.monotonic() < deadline:
@@ -335,7 +335,7 @@ def break_chunk_length(data, chunks):
 def test_a_damaged_bag_gets_one_line_from_every_tool(tmp_path, session_bag, mutate, command):
     bag = damaged_copy(session_bag, tmp_path, mutate)
     if command == 'replay':
-        result = run('saddle_planner.bag.replay', bag, '--rate', '100')
+        result = run('saddle_planner.node.replay', bag, '--rate', '100')
     elif command == 'replan':
         result = run('saddle_planner', 'replan', bag)
     elif command == 'plot':
@@ -411,7 +411,7 @@ def test_binary_metadata_yaml_and_missing_schemas_are_handled(tmp_path, session_
     assert result.returncode == 0, result.stderr
     assert {t.name: t.count for t in Bag(str(recovered)).topics.values()} == {
         '/none': 30, '/alien': 30, '/known': 30}
-    replay = run('saddle_planner.bag.replay', odd, '--rate', '50')
+    replay = run('saddle_planner.node.replay', odd, '--rate', '50')
     assert replay.returncode == 1 and 'Traceback' not in replay.stderr, replay.stderr
     assert 'alien_msgs/msg/Probe is not installed' in replay.stderr
     assert '(no schema recorded)' in replay.stderr
@@ -441,7 +441,7 @@ def test_plot_of_a_topic_with_the_wrong_type_is_one_line(tmp_path):
     (['--rate', 'fast'], 'invalid float value'),
 ])
 def test_replay_arguments_out_of_range_are_one_line(session_bag, arguments, expected):
-    line = one_clear_line(run('saddle_planner.bag.replay', session_bag, *arguments))
+    line = one_clear_line(run('saddle_planner.node.replay', session_bag, *arguments))
     assert expected in line
 
 
