@@ -11,6 +11,7 @@ gc.freeze; a helper process commands 1.0 / 1.4 m/s alternately every 2 s (--spee
 Targets (issue 10), at 1 kHz with logging on and the speed changes: late ticks <= 1.5x the bare
 timer's and <= the floor + 0.1 percentage points; logging <= +10 % CPU and no added late ticks.
 Issue 12: joint setpoints add <= 15 % CPU per tick (joints.enabled true against false).
+Issue 20: the default node (which asks for SCHED_FIFO 50) late <= 1.5x bare + 0.05 pp.
 Run: .venv/bin/python bench/bench_node.py [--seconds 30] [--rates 500,1000] [--only TEXT]
 """
 
@@ -216,6 +217,9 @@ def node_variants(rate, executors):
     variants['planner node, log on, joints off'] = module + base + ['-p', 'joints.enabled:=false']
     variants['planner node, log off, joints off'] = module + base + [
         '-p', 'log.enabled:=false', '-p', 'joints.enabled:=false']
+    # The default tries SCHED_FIFO 50 (issue 20); the normal scheduler as the node ran before.
+    variants['planner node, log on, realtime.priority 0'] = module + base + [
+        '-p', 'realtime.priority:=0']
     variants[f'planner node, log on, FIFO 50 + CPU {cpu} + mlockall'] = module + base + [
         '-p', 'realtime.priority:=50', '-p', f'realtime.cpu:={cpu}', '-p',
         'realtime.lock_memory:=true']
