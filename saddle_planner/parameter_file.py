@@ -24,6 +24,7 @@ import re
 
 import yaml
 
+from .model.errors import InputError
 from .model.subject import SubjectError, SubjectParameters
 
 #: The node these files are for, by default (session.NODE_NAME, absolute).
@@ -34,7 +35,7 @@ MAX_FILE_BYTES = 4 * 1024 * 1024
 MAX_DEPTH = 32
 
 
-class ParameterFileError(ValueError):
+class ParameterFileError(InputError):
     """A parameter file cannot be used; the message names the file and why."""
 
 

@@ -33,6 +33,7 @@ import math
 import re
 from xml.sax.saxutils import quoteattr
 
+from ..model.errors import InputError
 from ..model.legs import DEFAULT_JOINT_NAMES, JOINTS, LegGeometry, LIMIT_KEYS
 
 #: Placeholder actuator limits (URDF requires them; the planner knows no torques).
@@ -42,7 +43,7 @@ PELVIS_LIMIT = math.pi / 4
 COUNT = len(DEFAULT_JOINT_NAMES)
 
 
-class UrdfError(ValueError):
+class UrdfError(InputError):
     """The joint names asked for cannot name the model's joints."""
 
 

@@ -14,6 +14,8 @@ import struct
 
 import numpy as np
 
+from ..model.errors import InputError
+
 #: Longest marker gap filled by linear interpolation (s); longer is an error.
 MAX_GAP = 0.1
 UNITS = {'mm': 0.001, 'cm': 0.01, 'm': 1.0}
@@ -41,7 +43,7 @@ OUTLIER_DISTANCE = 0.25
 OUTLIER_SPEED = 10.0
 
 
-class GaitLabError(ValueError):
+class GaitLabError(InputError):
     """A trial file cannot be used; the message names the file and the problem."""
 
 

@@ -13,6 +13,7 @@ import math
 import numpy as np
 from scipy.optimize import brentq
 
+from .errors import InputError
 from .subject import SubjectParameters
 
 GRAVITY = 9.80665
@@ -38,7 +39,7 @@ LINE_LIMIT = 0.8
 MIN_LIFT_PHASE = 0.05
 
 
-class InfeasibleGait(ValueError):
+class InfeasibleGait(InputError):
     """The model has no physical gait for this subject at this speed."""
 
 

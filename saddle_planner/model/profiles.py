@@ -4,10 +4,11 @@ import math
 
 import numpy as np
 
+from .errors import InputError
 from .planner import PlannerOptions, StepPlanner
 
 
-class ProfileError(ValueError):
+class ProfileError(InputError):
     """A speed profile file is malformed."""
 
 
@@ -19,6 +20,9 @@ def read_profile(path):
             lines = stream.read().splitlines()
     except OSError as error:
         raise ProfileError(f'{path}: cannot read the profile: {error.strerror}') from None
+    except UnicodeDecodeError as error:
+        raise ProfileError(f'{path}: not UTF-8 text (byte {error.start}); allowed: a `t,speed` '
+                           f'CSV saved as UTF-8') from None
     for number, line in enumerate(lines, start=1):
         text = line.strip()
         if not text or text.startswith('#'):

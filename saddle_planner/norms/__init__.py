@@ -14,6 +14,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from ..model.errors import InputError
+
 HERE = Path(__file__).resolve().parent
 PUBLISHED = HERE / 'published.yaml'
 GAIT_LAB = HERE / 'gait_lab.yaml'
@@ -23,7 +25,7 @@ SCALES = (None, 'height')
 SINGLE_POINT_REACH = 0.05
 
 
-class NormsError(ValueError):
+class NormsError(InputError):
     """A norms file is missing a field, holds a bad value or names an unknown source."""
 
 
