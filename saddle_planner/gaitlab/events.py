@@ -8,13 +8,13 @@ the heels, walking the horizontal axis along which the pelvis (overground) or th
 where the toe is furthest behind it. Per trial: every stride and step found is used.
 """
 
-from dataclasses import dataclass, field
 import math
 
 import numpy as np
 from scipy.signal import butter, filtfilt, find_peaks
 
 from .markers import GaitLabError, UNIT_NAMES, UNITS
+from .measurement import Measurement
 
 #: Marker names recognised out of the box: ISB (as in Schreiber & Moissenet 2019) and Vicon
 #: Plug-in Gait. Each role lists candidates in order of preference.
@@ -50,24 +50,6 @@ HEEL_STRIKE_WINDOW = (0.1, 0.1)
 PELVIS_ABOVE_HEELS = (0.3, 0.75)
 FOOT_LENGTH = (0.03, 0.3)
 HEIGHTS = (0.5, 2.5)
-
-
-@dataclass(frozen=True)
-class TrialGait:
-    """Per-trial means (SI units, radians) and the events they came from."""
-
-    path: str
-    speed: float
-    step_length: float
-    step_width: float
-    heel_strike_angle: float
-    stance_fraction: float
-    cadence: float
-    foot_length: float            # heel marker to toe marker, flat foot (m)
-    strides: int
-    steps: int
-    events: dict = field(default_factory=dict)   # 'left_strike' etc. -> times (s)
-    filled: dict = field(default_factory=dict)   # marker -> frames filled
 
 
 def parse_marker_option(text):
@@ -176,7 +158,7 @@ def _smooth(x, rate):
     return filtfilt(b, a, x, axis=0)
 
 
-def analyse(trial, chosen=None, belt_speed=None, height=None) -> TrialGait:
+def analyse(trial, chosen=None, belt_speed=None, height=None) -> Measurement:
     """
     Find events and average the gait parameters of one marker trial.
 
@@ -297,7 +279,7 @@ def analyse(trial, chosen=None, belt_speed=None, height=None) -> TrialGait:
             f'{trial.path}: too few strides: found {len(events["left_strike"])} left and '
             f'{len(events["right_strike"])} right heel strikes, {len(strides)} complete strides '
             f'with a toe-off and {len(lengths)} steps; need at least one of each')
-    return TrialGait(
+    return Measurement(
         path=trial.path, speed=float(speed), step_length=float(np.mean(lengths)),
         step_width=float(np.mean(widths)), heel_strike_angle=float(np.mean(angles)),
         stance_fraction=float(np.mean(stance)), cadence=float(60.0 / np.mean(step_times)),

@@ -25,7 +25,7 @@ from ..model.subject import PAPER_SPEEDS, SPEED_SPAN, SubjectError, SubjectParam
 
 #: The paper's subject's height (m); scaling starts from it.
 REFERENCE_HEIGHT = SubjectParameters().body_height
-#: Regressions fitted: subject prefix -> measure of a TrialGait.
+#: Regressions fitted: subject prefix -> field of a Measurement.
 REGRESSIONS = {'step_length': 'step_length', 'step_width': 'step_width',
                'heel_strike_angle': 'heel_strike_angle', 'stance_fraction': 'stance_fraction'}
 #: Speeds must spread at least this much (m/s) for a slope to be fitted.
@@ -220,7 +220,7 @@ def _fit_stance(speeds, stances, values, notes):
 
 def fit_subject(trials, height, name='fitted_subject', foot_from_markers=True):
     """
-    Fit a subject to per-trial measures (TrialGait or ParameterRow: `speed` and the measures).
+    Fit a subject to per-trial Measurements (their speed and the measures they hold).
 
     Returns (SubjectParameters, {name: Regression}, notes). Raises GaitLabError when the fitted
     subject is not a valid walker, naming why.
@@ -235,7 +235,7 @@ def fit_subject(trials, height, name='fitted_subject', foot_from_markers=True):
     speeds = [trial.speed for trial in trials]
     for prefix, measure in REGRESSIONS.items():
         pairs = [(trial.speed, getattr(trial, measure)) for trial in trials
-                 if getattr(trial, measure, None) is not None]
+                 if getattr(trial, measure) is not None]
         if not pairs:
             notes.append(f"{prefix}: no trial measures it; kept the height-scaled default's line")
             continue
@@ -273,8 +273,7 @@ def fit_subject(trials, height, name='fitted_subject', foot_from_markers=True):
             notes.append(f'{prefix}: trials at one speed only ({min(p[0] for p in pairs):.2f}-'
                          f'{max(p[0] for p in pairs):.2f} m/s): slope kept at the height-scaled '
                          f"default's {slope:.5g}, intercept fitted")
-    lengths = [getattr(t, 'foot_length', None) for t in trials]
-    lengths = [x for x in lengths if x]
+    lengths = [trial.foot_length for trial in trials if trial.foot_length]
     if foot_from_markers and lengths:
         # Heel to 2nd metatarsal head is the model's 2 d (docs/fitting.md).
         values['foot_cor_distance'] = float(np.mean(lengths)) / 2.0

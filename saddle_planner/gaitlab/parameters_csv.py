@@ -1,12 +1,12 @@
 """Per-trial gait parameters from a CSV, for labs that export parameters rather than markers."""
 
 import csv
-from dataclasses import dataclass
 import io
 import math
 import re
 
 from .markers import GaitLabError
+from .measurement import Measurement
 
 REQUIRED = ('speed', 'step_length', 'step_width', 'heel_strike_angle')
 OPTIONAL = ('stance_pct', 'trial', 'subject')
@@ -29,19 +29,6 @@ TYPICAL = {'speed': (0.2, 2.5), 'step_length': (0.2, 1.2), 'step_width': (0.02, 
 DELIMITERS = (',', ';', '\t')
 #: Largest parameter file read: thousands of trials are a few hundred kB.
 MAX_BYTES = 16 * 1024 * 1024
-
-
-@dataclass(frozen=True)
-class ParameterRow:
-    """One trial's parameters (SI, radians, stance as a fraction)."""
-
-    path: str
-    speed: float
-    step_length: float
-    step_width: float
-    heel_strike_angle: float
-    stance_fraction: object = None
-    trial: str = ''
 
 
 def _key(name):
@@ -167,11 +154,11 @@ def read_parameters(path):
                                    f'{", ".join(REQUIRED)}')
             numbers[name] = _checked_number(
                 path, number, name, _number(path, number, name, cells[name]))
-        out.append(ParameterRow(
+        out.append(Measurement(
             str(path), numbers['speed'], numbers['step_length'], numbers['step_width'],
             math.radians(numbers['heel_strike_angle']),
             numbers['stance_pct'] / 100.0 if 'stance_pct' in numbers else None,
-            cells.get('trial', '') or f'row {number}'))
+            trial=cells.get('trial', '') or f'row {number}'))
     if not out:
         raise GaitLabError(f'{path}: no rows under the header')
     return out
