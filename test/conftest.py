@@ -1,7 +1,8 @@
-"""Shared fixtures: paths, the default subject and subject files written for a test."""
+"""Shared fixtures: paths, the default subject, subject files written for a test, `gait`."""
 
 import os
 import pathlib
+import subprocess
 import sys
 
 import pytest
@@ -69,3 +70,15 @@ def python_env():
     env = dict(os.environ)
     env['PYTHONPATH'] = str(REPO) + os.pathsep + env.get('PYTHONPATH', '')
     return env
+
+
+#: Longest a `gait` command may run in a test (s): the longest of the timeouts the test files
+#: each gave their own copy of this runner (test_slow_walking's).
+GAIT_TIMEOUT = 300
+
+
+def gait(*args, cwd=None, env=None):
+    """Run `python -m saddle_planner args` (the `gait` command line) to its end in a subprocess."""
+    return subprocess.run([sys.executable, '-m', 'saddle_planner', *map(str, args)],
+                          capture_output=True, text=True, env=env or python_env(),
+                          cwd=cwd or REPO, timeout=GAIT_TIMEOUT)

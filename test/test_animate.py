@@ -1,21 +1,13 @@
 """`gait animate` end to end: real subprocesses write real GIF/MP4 files, read back with Pillow."""
 
-import subprocess
-import sys
 import time
 
-from conftest import python_env, REPO, SHARED
+from conftest import gait, python_env, REPO, SHARED
 import numpy as np
 from PIL import Image
 import pytest
 
 WIDTH, HEIGHT = 960, 336
-
-
-def gait(*args, env=None, timeout=240):
-    return subprocess.run([sys.executable, '-m', 'saddle_planner', *map(str, args)],
-                          capture_output=True, text=True, env=env or python_env(), cwd=REPO,
-                          timeout=timeout)
 
 
 def gif_frames(path):

@@ -9,7 +9,7 @@ import signal
 import subprocess
 import sys
 
-from conftest import python_env, REPO
+from conftest import gait, python_env, REPO
 from geometry_msgs.msg import PoseStamped
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
@@ -25,12 +25,6 @@ pytestmark = pytest.mark.ros
 REQUIRED = ['version', 'storage_identifier', 'duration', 'starting_time', 'message_count',
             'topics_with_message_count', 'relative_file_paths', 'compression_format',
             'compression_mode', 'files', 'custom_data', 'ros_distro']
-
-
-def gait(*args, cwd=None):
-    return subprocess.run([sys.executable, '-m', 'saddle_planner', *map(str, args)],
-                          capture_output=True, text=True, env=python_env(), timeout=180,
-                          cwd=cwd or REPO)
 
 
 @pytest.fixture(scope='module')

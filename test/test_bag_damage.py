@@ -12,11 +12,9 @@ message against the chunks of the undamaged file.
 import collections
 import os
 import random
-import subprocess
-import sys
 import time
 
-from conftest import python_env, REPO
+from conftest import gait
 import pytest
 from saddle_planner.bag.reader import Bag, chunk_header, chunk_records
 from saddle_planner.bag.tools import recover
@@ -185,9 +183,7 @@ def test_trailing_junk_is_reported_and_the_bag_read_whole(tmp_path, original):
     broken = tmp_path / 'junk.mcap'
     broken.write_bytes(data + os.urandom(1 << 20))
     assert messages_of(broken) == messages_of(path)
-    result = subprocess.run([sys.executable, '-m', 'saddle_planner', 'bag', 'info', broken],
-                            capture_output=True, text=True, env=python_env(), timeout=120,
-                            cwd=REPO)
+    result = gait('bag', 'info', broken)
     assert result.returncode == 1
     assert f'{1 << 20} bytes after the end of the MCAP file (from byte {len(data)})' in \
         result.stdout, result.stdout
@@ -198,9 +194,7 @@ def test_recover_prints_the_lost_span_in_seconds(tmp_path, original):
     damaged, _ = insert_one_byte(bytearray(data), chunks)
     broken = tmp_path / 'one.mcap'
     broken.write_bytes(damaged)
-    result = subprocess.run([sys.executable, '-m', 'saddle_planner', 'bag', 'recover', broken,
-                             tmp_path / 'out'], capture_output=True, text=True,
-                            env=python_env(), timeout=120, cwd=REPO)
+    result = gait('bag', 'recover', broken, tmp_path / 'out')
     assert result.returncode == 0, result.stderr
     times = [t for _, t in chunks[len(chunks) // 2][2]]
     after, before = min(times) - 10 ** 9 // RATE, max(times) + 10 ** 9 // RATE

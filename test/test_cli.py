@@ -5,15 +5,9 @@ import json
 import subprocess
 import sys
 
-from conftest import python_env, REPO
+from conftest import gait, python_env, REPO
 import numpy as np
 import pytest
-
-
-def gait(*args, cwd=None):
-    return subprocess.run([sys.executable, '-m', 'saddle_planner', *map(str, args)],
-                          capture_output=True, text=True, env=python_env(), cwd=cwd or REPO,
-                          timeout=120)
 
 
 def test_help_lists_the_commands():
@@ -176,16 +170,14 @@ def test_the_venv_has_the_console_scripts(script):
 
 
 def test_generate_help_shows_defaults_and_the_alternatives():
-    result = subprocess.run([sys.executable, '-m', 'saddle_planner', 'generate', '--help'],
-                            capture_output=True, text=True, env=python_env(), timeout=60)
+    result = gait('generate', '--help')
     assert result.returncode == 0
     text = result.stdout
     assert '(--speed M/S --duration S | --profile FILE)' in text
     assert '(default: 100.0)' in text and 'SI units' in text
     assert 'instead of --profile' in text
-    both = subprocess.run([sys.executable, '-m', 'saddle_planner', 'generate', '--speed', '1.0',
-                           '--duration', '2', '--profile', 'p.csv', '--out', 'x.csv'],
-                          capture_output=True, text=True, env=python_env(), timeout=60)
+    both = gait('generate', '--speed', '1.0', '--duration', '2', '--profile', 'p.csv', '--out',
+                'x.csv')
     assert both.returncode == 2
     assert both.stderr.strip() == ('gait generate: error: --profile is instead of '
                                    '--speed/--duration; give one or the other')

@@ -3,10 +3,8 @@
 import json
 import math
 import shutil
-import subprocess
-import sys
 
-from conftest import REPO
+from conftest import gait, REPO
 from gait_lab_synthetic import planned_markers, write_c3d, write_trc
 import numpy as np
 import pytest
@@ -22,11 +20,6 @@ from saddle_planner.parameter_file import load_subject_file
 LAB = REPO.parent / 'shared' / 'fixtures' / 'gait_lab'
 TALL = load_subject_file(REPO / 'config/subjects/tall_subject.yaml')
 SPEEDS = (0.9, 1.3, 1.7)
-
-
-def gait(*args, cwd=REPO):
-    return subprocess.run([sys.executable, '-m', 'saddle_planner', *args], cwd=cwd,
-                          capture_output=True, text=True, timeout=120)
 
 
 @pytest.fixture(scope='module')

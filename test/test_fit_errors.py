@@ -6,10 +6,8 @@ rate the events cannot use, damaged cells, and the TRC and CSV dialects other to
 when unambiguous, else refused saying why). Errors are one line on stderr and exit 2.
 """
 
-import subprocess
-import sys
 
-from conftest import python_env, REPO
+from conftest import gait
 from gait_lab_synthetic import planned_markers, write_trc
 import numpy as np
 import pytest
@@ -19,12 +17,6 @@ from saddle_planner.gaitlab.parameters_csv import read_parameters
 from saddle_planner.model import gait_parameters, SubjectParameters
 
 SUBJECT = SubjectParameters()
-
-
-def gait(*args):
-    return subprocess.run([sys.executable, '-m', 'saddle_planner', *map(str, args)],
-                          capture_output=True, text=True, env=python_env(), timeout=180,
-                          cwd=REPO)
 
 
 def fit(tmp_path, *trials, height='1.71', extra=()):

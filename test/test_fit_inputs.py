@@ -5,21 +5,13 @@ Issue 19, findings 4, 5 and 6 (in part): each case is one line and exit 2, namin
 the file, or the file written must parse and read back as what was asked.
 """
 
-import subprocess
-import sys
 
-from conftest import python_env, REPO
+from conftest import gait
 from gait_lab_synthetic import planned_markers, write_c3d, write_trc
 import pytest
 from saddle_planner.gaitlab.markers import MAX_VALUES
 from saddle_planner.model import SubjectParameters
 from saddle_planner.parameter_file import load_subject_file
-
-
-def gait(*args):
-    return subprocess.run([sys.executable, '-m', 'saddle_planner', *map(str, args)],
-                          capture_output=True, text=True, env=python_env(), timeout=180,
-                          cwd=REPO)
 
 
 def refused(result):

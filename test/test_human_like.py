@@ -2,10 +2,8 @@
 
 import json
 import math
-import subprocess
-import sys
 
-from conftest import REPO
+from conftest import gait, REPO
 from continuity import planned_steps, velocity_jump_ratio
 import numpy as np
 import pytest
@@ -150,11 +148,6 @@ def test_bad_norms_are_refused_naming_the_field(change, message):
     change(published)
     with pytest.raises(NormsError, match=message.replace('(', r'\(')):
         parse_norms(published, lab)
-
-
-def gait(*args):
-    return subprocess.run([sys.executable, '-m', 'saddle_planner', *args], cwd=REPO,
-                          capture_output=True, text=True, timeout=120)
 
 
 @pytest.mark.parametrize('subject', [None, 'config/subjects/tall_subject.yaml'])

@@ -1,10 +1,8 @@
 """Joint-space setpoints: the leg model, IK/FK, reachability, the node's topics and the bag."""
 
 import math
-import subprocess
-import sys
 
-from conftest import REPO, subject_yaml
+from conftest import gait, REPO, subject_yaml
 from geometry_msgs.msg import PoseStamped
 import numpy as np
 import pytest
@@ -167,9 +165,7 @@ def test_short_legs_and_tight_joints_make_speeds_infeasible_with_reasons(subject
 def test_gait_table_shows_the_reachability_reason(tmp_path, subject):
     path = tmp_path / 'stiff.yaml'
     path.write_text(subject_yaml(dict(subject.as_dict(), ankle_dorsiflexion_max=0.2)))
-    result = subprocess.run([sys.executable, '-m', 'saddle_planner', 'table', '--subject',
-                             str(path), '--speeds', '1.0'], capture_output=True, text=True,
-                            timeout=60, cwd=REPO)
+    result = gait('table', '--subject', path, '--speeds', '1.0')
     assert 'ankle dorsiflexion' in result.stderr + result.stdout
     assert 'subject.ankle_dorsiflexion_max' in result.stderr + result.stdout
 

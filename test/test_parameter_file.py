@@ -6,10 +6,8 @@ dotted and nested names, repeated keys and `-p`; then `gait table`/`compare` and
 node are shown to take the same subject from a file where two sections set it.
 """
 
-import subprocess
-import sys
 
-from conftest import python_env, REPO
+from conftest import gait, REPO
 import pytest
 import rclpy
 from rclpy.node import Node
@@ -101,9 +99,7 @@ def test_one_file_gives_the_tools_and_the_node_check_one_subject(tmp_path):
     sources = check_parameter_files(['p', '--ros-args', '--params-file', str(path)])
     assert sources['subject.body_height'] == where
     for command in (['table'], ['compare', '--speeds', '1.0']):
-        result = subprocess.run(
-            [sys.executable, '-m', 'saddle_planner', *command, '--subject', str(path)],
-            capture_output=True, text=True, env=python_env(), timeout=120, cwd=REPO)
+        result = gait(*command, '--subject', path)
         assert result.returncode == 0, result.stderr
         assert 'h = 1.95 m' in result.stdout, result.stdout
         assert f"subject 'typical_adult' (h = 1.95 m) from {where}" in result.stderr
@@ -144,9 +140,7 @@ def test_deep_nesting_is_refused_quickly_with_the_bound(tmp_path, text, message)
     path.write_text(text)
     with pytest.raises(ParameterFileError, match=message):
         read_parameter_document(str(path))
-    result = subprocess.run(
-        [sys.executable, '-m', 'saddle_planner', 'table', '--subject', str(path)],
-        capture_output=True, text=True, env=python_env(), timeout=60, cwd=REPO)
+    result = gait('table', '--subject', path)
     assert result.returncode == 2 and message in result.stderr and \
         result.stderr.count('\n') == 1, result.stderr
 

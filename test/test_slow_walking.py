@@ -2,10 +2,8 @@
 
 import json
 import math
-import subprocess
-import sys
 
-from conftest import REPO
+from conftest import gait, REPO
 from continuity import planned_steps, velocity_jump_ratio
 from gait_lab_synthetic import planned_markers, write_trc
 import pytest
@@ -26,11 +24,6 @@ SLOW = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]
 #: The paper's Results: double support and stance (% of the cycle) per speed (m/s).
 PAPER_RESULTS = {2.2: (14.0, 57.0), 1.8: (16.0, 58.0), 1.4: (18.0, 59.0), 1.0: (24.0, 62.0),
                  0.6: (46.0, 73.0)}
-
-
-def gait(*args):
-    return subprocess.run([sys.executable, '-m', 'saddle_planner', *map(str, args)], cwd=REPO,
-                          capture_output=True, text=True, timeout=300)
 
 
 def test_the_default_walks_from_0_1_m_s_to_beyond_what_the_paper_subject_reaches():

@@ -6,10 +6,8 @@ knees, ankles and foot frames where legs.leg_points puts them.
 """
 
 import math
-import subprocess
-import sys
 
-from conftest import python_env, REPO
+from conftest import gait, REPO
 import numpy as np
 import pytest
 
@@ -24,12 +22,6 @@ from saddle_planner.model.profiles import run_profile  # noqa: E402
 AXES = {'hip_abduction': (1, 0, 0), 'hip_flexion': (0, -1, 0), 'knee_flexion': (0, 1, 0),
         'ankle_dorsiflexion': (0, -1, 0), 'pelvis_tilt': (0, 1, 0), 'pelvis_list': (1, 0, 0),
         'pelvis_rotation': (0, 0, 1)}
-
-
-def gait(*args):
-    return subprocess.run([sys.executable, '-m', 'saddle_planner', *map(str, args)],
-                          capture_output=True, text=True, env=python_env(), cwd=REPO,
-                          timeout=120)
 
 
 def write(tmp_path, *args, name='legs.urdf'):
