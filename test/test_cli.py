@@ -1,20 +1,82 @@
 """The `gait` command line end to end, in real subprocesses on real files."""
 
+import argparse
 import csv
 import json
 import subprocess
 import sys
 
-from conftest import gait, python_env, REPO
+from conftest import gait, GAIT_TIMEOUT, python_env, REPO
 import numpy as np
 import pytest
+
+
+COMMANDS = ('table', 'generate', 'plot', 'compare', 'fit', 'bag', 'replan', 'animate', 'urdf')
+
+
+def subcommands(parser):
+    """Return {name: sub-parser} of an argparse parser's sub-commands."""
+    actions = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    return dict(actions[0].choices) if actions else {}
 
 
 def test_help_lists_the_commands():
     result = gait('--help')
     assert result.returncode == 0
-    for command in ('table', 'generate', 'plot'):
+    for command in COMMANDS:
         assert command in result.stdout
+
+
+def test_the_module_docstring_names_every_command():
+    from saddle_planner.cli import gait as cli
+    commands = subcommands(cli.build_parser())
+    assert tuple(commands) == COMMANDS
+    names = [f'`{name}`' for name in commands if name != 'bag']
+    names += [f'`bag {name}`' for name in subcommands(commands['bag'])]
+    text = ' '.join(cli.__doc__.split())
+    assert [name for name in names if name not in text] == [], text
+
+
+#: A child Python that runs `gait table` with a function the library calls replaced by a
+#: faulty one.
+FAULTY = """
+import sys
+import saddle_planner.analysis.gait_table as table
+from saddle_planner.model import InfeasibleGait
+
+
+def faulty(*args, **kwargs):
+    raise {error}('a fault inside the library')
+
+
+table.{function} = faulty
+from saddle_planner.cli.gait import main
+sys.exit(main(['table', '--speeds', '1.0']))
+"""
+
+
+def run_faulty(function, error):
+    return subprocess.run([sys.executable, '-c', FAULTY.format(function=function, error=error)],
+                          capture_output=True, text=True, env=python_env(), cwd=REPO,
+                          timeout=GAIT_TIMEOUT)
+
+
+@pytest.mark.parametrize('error', ['ValueError', 'RuntimeError', 'KeyError'])
+def test_a_fault_inside_the_library_is_exit_1_with_its_traceback_not_an_input_error(error):
+    """A plain ValueError from inside used to be reported as bad input (exit 2)."""
+    result = run_faulty('gait_parameters', error)
+    assert result.returncode == 1, result.stderr
+    assert 'Traceback (most recent call last)' in result.stderr and 'in faulty' in result.stderr
+    last = result.stderr.strip().splitlines()[-1]
+    assert last.startswith('gait table: internal error') and f'{error}: ' in last, last
+    assert 'a fault inside the library' in last and 'please report it' in last, last
+    assert 'gait table: error:' not in result.stderr
+
+
+def test_an_input_error_from_inside_the_library_is_still_exit_2_in_one_line():
+    result = run_faulty('feasible_speed_range', 'InfeasibleGait')
+    assert result.returncode == 2, result.stderr
+    assert result.stderr == 'gait table: error: a fault inside the library\n'
 
 
 def test_table_json():
@@ -131,6 +193,15 @@ def test_generate_bad_profile(tmp_path, content, message):
     result = gait('generate', '--profile', profile, '--out', tmp_path / 'o.csv')
     assert result.returncode == 2 and 'Traceback' not in result.stderr
     assert message in result.stderr
+
+
+def test_a_profile_not_utf8_is_one_line_exit_2(tmp_path):
+    profile = tmp_path / 'profile.csv'
+    profile.write_bytes(b't,speed\n0,1.0\n2,1.5\xb5\n')
+    result = gait('generate', '--profile', profile, '--out', tmp_path / 'o.csv')
+    assert result.returncode == 2, result.stderr
+    assert result.stderr == (f'gait generate: error: {profile}: not UTF-8 text (byte 19); '
+                             f'allowed: a `t,speed` CSV saved as UTF-8\n')
 
 
 def test_generate_needs_speed_or_profile(tmp_path):

@@ -22,6 +22,7 @@ import shutil
 import numpy as np
 
 from .plots import plt
+from ..model.errors import InputError
 from ..model.frames import quaternion_pelvis
 from ..model.legs import (ANGLE_COUNT, ANKLE_DORSIFLEXION, HIP_FLEXION, JOINT_ANGLES,
                           KNEE_FLEXION, leg_points, LegGeometry, PELVIS_CENTRE, pelvis_rotation)
@@ -42,7 +43,7 @@ JOINT_PANELS = (('hip_curve', HIP_FLEXION, 'hip flexion'), ('knee_curve', KNEE_F
                 ('ankle_curve', ANKLE_DORSIFLEXION, 'ankle dorsiflexion'))
 
 
-class AnimationError(ValueError):
+class AnimationError(InputError):
     """An animation cannot be made as asked (format, size, writer)."""
 
 
@@ -95,9 +96,16 @@ def ffmpeg_path():
     return imageio_ffmpeg.get_ffmpeg_exe()
 
 
-def planned_walk(subject, profile, duration, options, title):
-    """Plan a walk from standing with the (t, speed) profile, as `gait generate` does."""
+def planned_walk(subject, profile, duration, options, title=None):
+    """
+    Plan a walk from standing with the (t, speed) profile, as `gait generate` does.
+
+    `title` defaults to the subject's name and the profile's first speeds.
+    """
     from ..model.profiles import run_profile
+    if title is None:
+        speeds = ', '.join(f'{speed:g}' for _, speed in profile[:4])
+        title = f'planned: {subject.name}, {speeds}{" ..." if len(profile) > 4 else ""} m/s'
     times, values, phase, _, _ = run_profile(subject, profile, DATA_RATE, duration, options)
     return Walk(times, values, values[:, JOINT_ANGLES], phase, subject, title,
                 values[:, PELVIS_CENTRE])
@@ -340,11 +348,12 @@ def animate(walk, out, fps=20.0, norms=None, frame_png=None, progress=None):
     return frames
 
 
-def session_walk(bag_path, subject=None):
+def session_walk(bag_path, subject=None, duration=None):
     """
     Read a logged session's setpoints as a Walk: com_setpoint, joint_setpoints, cycle, phase.
 
-    The subject is the one the session recorded (its parameters in the bag), unless given.
+    The subject is the one the session recorded (its parameters in the bag), unless given;
+    with `duration`, the walk is its first `duration` s (clip_walk).
     Legs are drawn from the logged pelvis_setpoint (its centre, and its quaternion as tilt, list
     and rotation) and the legs' logged joint angles. A session logged before the pelvis had
     its own pose (no pelvis_setpoint, 8 joints) is drawn as that model was: the pelvis level,
@@ -430,8 +439,9 @@ def session_walk(bag_path, subject=None):
     kernel = np.ones(window) / window
     values[:, SPEED] = np.convolve(values[:, COM_VX], kernel, mode='same')
     name = os.path.basename(os.path.normpath(str(bag_path)))
-    return Walk(t, values, angles, phase.astype(np.int8), subject,
+    walk = Walk(t, values, angles, phase.astype(np.int8), subject,
                 f'{name}: subject {subject.name}', centre)
+    return walk if duration is None else clip_walk(walk, duration)
 
 
 def clip_walk(walk, duration):

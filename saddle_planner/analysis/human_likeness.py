@@ -4,7 +4,7 @@ The planned gait measured the way the gait lab measures people, and set against 
 `measure_gait` samples a steady walk and reads each quantity off the trajectories (events from
 the phase codes, heel and toe from the foot pose), so that the comparison checks what the
 planner publishes, not the formulas it was built from. `compare` makes the rows of `gait
-compare`. Pure: numpy and the model core.
+compare`, `comparison` its whole report (rows and curves). Pure: numpy and the model core.
 """
 
 from dataclasses import dataclass
@@ -134,13 +134,36 @@ def compare(subject, speeds, options=GaitOptions(), norms=None):
     Each row: quantity, label, unit, set_by, speed, planner, source, mean, low, high, in_band
     (None where the planner has no gait at that speed; source None where no norm covers it).
     """
+    return _rows(subject, norms or load_norms(), _measured(subject, speeds, options))
+
+
+def comparison(subject, speeds, options=GaitOptions(), norms=None):
+    """
+    Return `gait compare`'s report: subject, body_height, rows, curves and sources.
+
+    `rows` as compare's, `curves` the curve_agreement of each speed that has a gait: each
+    speed's gait is measured once for both.
+    """
     norms = norms or load_norms()
+    measured = _measured(subject, speeds, options)
+    curves = [entry for _, gait in measured if gait is not None
+              for entry in curve_agreement(gait, norms, subject.body_height)]
+    return {'subject': subject.name, 'body_height': subject.body_height,
+            'rows': _rows(subject, norms, measured), 'curves': curves,
+            'sources': norms.sources}
+
+
+def _measured(subject, speeds, options):
+    """Return (speed, its MeasuredGait) per speed, the gait None where there is none."""
+    return [(speed, None if gait_feasibility(subject, speed, options) is not None
+             else measure_gait(subject, speed, options)) for speed in speeds]
+
+
+def _rows(subject, norms, measured):
     rows = []
-    for speed in speeds:
-        reason = gait_feasibility(subject, speed, options)
-        measured = None if reason is not None else measure_gait(subject, speed, options)
+    for speed, gait in measured:
         for key, quantity in norms.quantities.items():
-            planner = None if measured is None else measured.scalars[key]
+            planner = None if gait is None else gait.scalars[key]
             base = {'quantity': key, 'label': quantity.label, 'unit': quantity.unit,
                     'set_by': quantity.set_by, 'speed': speed, 'planner': planner}
             bands = quantity.bands(speed, subject.body_height)

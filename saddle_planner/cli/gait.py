@@ -2,39 +2,40 @@
 `gait`: the offline command line (also `python -m saddle_planner`).
 
 Sub-commands: `table` (gait parameters per speed), `generate` (sample the step planner to CSV),
-`plot` (figures like the paper's), `animate` (a stick-figure GIF/MP4), `urdf` (the leg model).
-Errors are one clear line on stderr and exit status 2.
+`plot` (figures like the paper's, or of a logged session), `compare` (the planned gait beside
+normative human data), `fit` (a subject file from gait-lab trials or a height), `bag info` and
+`bag recover` (inspect and salvage a bag), `replan` (re-run the planner on a session's
+commands), `animate` (a stick-figure GIF/MP4), `urdf` (the leg model).
+
+Each command checks its arguments, calls the library (analysis/, gaitlab/, model/, bag/) and
+prints. Exit status 2: input that cannot be used (an InputError: an argument, a file or a field
+of it; or a file the system refuses), one line on stderr. Exit status 1: a fault of this
+package (any other exception): its traceback, then one line asking for a report.
 """
 
+import contextlib
 import json
 import math
+import os
 import sys
+import traceback
 
-from .. import session
+from . import text
 from ..argparsing import DefaultsShown, OneLineParser
-from ..model import (feasible_speed_range, gait_feasibility, gait_parameters, GaitOptions,
-                     InfeasibleGait, PlannerOptions, SubjectError, SubjectParameters)
+from ..model import GaitOptions, InputError, PlannerOptions, SubjectError, SubjectParameters
 from ..model.gait import A_Y_LAWS, COM_HEIGHT_LAWS, READINGS
-from ..model.legs import DEFAULT_JOINT_NAMES, JOINT_ANGLES, PELVIS_CENTRE
-from ..model.profiles import ProfileError, read_profile, run_profile
-from ..model.step import CHANNELS, PHASE_NAMES, SPEED
+from ..model.legs import DEFAULT_JOINT_NAMES
+from ..model.profiles import read_profile
 from ..model.subject import PAPER_SUBJECT
 
 DEFAULT_SPEEDS = '0.6,1.0,1.4,1.8,2.2'
-#: The pelvis centre (m) and the joint angles (rad) follow, named as the node's default joint
-#: names (legs.py): both legs', then the pelvis's tilt, list and rotation.
-PELVIS_COLUMNS = ('pelvis_x', 'pelvis_y', 'pelvis_z')
-CSV_COLUMNS = (('t',) + CHANNELS[:SPEED] + ('phase', 'speed') + PELVIS_COLUMNS
-               + DEFAULT_JOINT_NAMES)
-#: Most samples `gait generate` writes in one run (about 140 MB of arrays, 230 MB of CSV).
-MAX_SAMPLES = 1_000_000
 
 
 #: Most speeds one command plans, and the fastest (m/s): far above any walk, still readable.
 MAX_SPEEDS, MAX_SPEED = 100, 10.0
 
 
-class UsageError(Exception):
+class UsageError(InputError):
     """A command-line argument cannot be honoured."""
 
 
@@ -79,55 +80,40 @@ def load_subject(path, readings='human'):
     return subject
 
 
-def table_rows(subject, speeds, options):
-    """One dict per speed with the keys of `gait table --json`."""
-    rows = []
-    for speed in speeds:
-        row = {'speed': speed}
-        try:
-            gait = gait_parameters(subject, speed, options)
-        except InfeasibleGait as error:
-            row.update(dict.fromkeys(('t_step', 'cadence', 'step_length', 'step_width', 'a_y',
-                                      'a_z', 't_hs0', 'z_max', 'double_support_pct',
-                                      'stance_pct')))
-            row.update(feasible=False, reason=str(error))
-            rows.append(row)
-            continue
-        reason = gait_feasibility(subject, speed, options)
-        row.update(t_step=gait.step_time, cadence=gait.cadence, step_length=gait.step_length,
-                   step_width=gait.step_width, a_y=gait.a_y, a_z=gait.a_z, t_hs0=gait.t_hs0,
-                   z_max=gait.z_max, double_support_pct=100.0 * gait.double_support_fraction,
-                   stance_pct=100.0 * gait.stance_fraction, feasible=reason is None,
-                   reason=reason or '')
-        rows.append(row)
-    return rows
+def _positive_duration(duration):
+    if not (math.isfinite(duration) and duration > 0.0):
+        raise UsageError(f'--duration: {duration!r}; allowed: a duration > 0 s')
 
 
-def command_table(args):
-    subject = load_subject(args.subject, args.readings)
-    options = gait_options(args)
-    rows = table_rows(subject, parse_speeds(args.speeds), options)
-    if args.json:
-        print(json.dumps(rows, indent=2))
-        return 0
-    feasible = feasible_speed_range(subject, options)
-    print(f'subject {subject.name} (h = {subject.body_height} m), {args.readings} readings, '
-          f'A_y law {args.a_y_law}; feasible {feasible.low:.2f}-{feasible.high:.2f} m/s')
-    header = ('v m/s', 't_Step s', 'cadence', 'd_SL m', 'd_SW m', 'A_y m', 'A_z m',
-              't_HS0 s', 'z_MAX m', 'DS %', 'stance %', 'feasible')
-    print(' '.join(f'{h:>9}' for h in header))
-    keys = ('speed', 't_step', 'cadence', 'step_length', 'step_width', 'a_y', 'a_z', 't_hs0',
-            'z_max', 'double_support_pct', 'stance_pct')
-    digits = (2, 4, 1, 4, 4, 4, 4, 4, 4, 1, 1)
-    for row in rows:
-        cells = [f'{row[k]:9.{n}f}' if row[k] is not None else f'{"-":>9}'
-                 for k, n in zip(keys, digits)]
-        cells.append(f'{"yes" if row["feasible"] else "no":>9}')
-        print(' '.join(cells))
-    for row in rows:
-        if not row['feasible']:
-            print(f'  {row["speed"]} m/s: {row["reason"]}')
-    return 0
+def _walk_profile(args, needs):
+    """Return (profile, duration) of --speed/--duration or --profile; `needs`: neither given."""
+    if args.profile is not None:
+        if args.speed is not None or args.duration is not None:
+            raise UsageError('--profile is instead of --speed/--duration; give one or the other')
+        profile = read_profile(args.profile)
+        return profile, profile[-1][0]
+    if args.speed is None or args.duration is None:
+        raise UsageError(needs)
+    _positive_duration(args.duration)
+    if not (math.isfinite(args.speed) and args.speed >= 0.0):
+        raise UsageError(f'--speed: {args.speed!r}; allowed: a speed >= 0 m/s')
+    return [(0.0, args.speed)], args.duration
+
+
+@contextlib.contextmanager
+def output(path, option='--out'):
+    """Open `path` to write text; the system refusing it is a UsageError naming `option`."""
+    try:
+        with open(path, 'w', encoding='utf-8') as stream:
+            yield stream
+    except OSError as error:
+        raise UsageError(f'{option}: cannot write {path}: {error.strerror}') from None
+
+
+def print_lines(lines):
+    """Print each line."""
+    for line in lines:
+        print(line)
 
 
 def _progress_bar(stream):
@@ -144,53 +130,38 @@ def _progress_bar(stream):
     return show
 
 
+def command_table(args):
+    from ..analysis.gait_table import gait_table
+    subject = load_subject(args.subject, args.readings)
+    table = gait_table(subject, parse_speeds(args.speeds), gait_options(args),
+                       with_range=not args.json)
+    if args.json:
+        print(json.dumps(table.rows, indent=2))
+        return 0
+    print_lines(text.table_lines(table, subject, args.readings, args.a_y_law))
+    return 0
+
+
 def command_generate(args):
+    from ..analysis.samples_csv import generate_csv, MAX_SAMPLES
     subject = load_subject(args.subject, args.readings)
     if args.rate <= 0.0 or not math.isfinite(args.rate) or args.rate > 10000.0:
         raise UsageError(f'--rate: {args.rate!r}; allowed: 0 < rate <= 10000 Hz')
-    if args.profile is not None:
-        if args.speed is not None or args.duration is not None:
-            raise UsageError('--profile is instead of --speed/--duration; give one or the other')
-        profile = read_profile(args.profile)
-        duration = profile[-1][0]
-    else:
-        if args.speed is None or args.duration is None:
-            raise UsageError('generate needs --speed V --duration S, or --profile FILE')
-        if not (math.isfinite(args.duration) and args.duration > 0.0):
-            raise UsageError(f'--duration: {args.duration!r}; allowed: a duration > 0 s')
-        if not (math.isfinite(args.speed) and args.speed >= 0.0):
-            raise UsageError(f'--speed: {args.speed!r}; allowed: a speed >= 0 m/s')
-        profile, duration = [(0.0, args.speed)], args.duration
+    profile, duration = _walk_profile(
+        args, 'generate needs --speed V --duration S, or --profile FILE')
     samples = duration * args.rate
     if samples > MAX_SAMPLES:
         raise UsageError(f'{"the profile" if args.profile else "--duration"} ({duration:g} s) '
                          f'at --rate {args.rate:g} Hz is {samples:.3g} samples; allowed: at '
                          f'most {MAX_SAMPLES:,} (e.g. {MAX_SAMPLES / args.rate:g} s at this '
                          f'rate); generate shorter runs')
-    options = PlannerOptions(gait=gait_options(args))
-    times, values, phase, results, planner = run_profile(
-        subject, profile, args.rate, duration, options, _progress_bar(sys.stderr))
-    for t, result in results:
-        if result.status != 'accepted':
-            print(f'gait generate: at t = {t} s: {result.reason}', file=sys.stderr)
-    write_csv(args.out, times, values, phase)
-    print(f'wrote {len(times)} samples ({planner.step_count} steps) to {args.out}')
+    with output(args.out) as stream:
+        run = generate_csv(stream, subject, profile, args.rate, duration,
+                           PlannerOptions(gait=gait_options(args)), _progress_bar(sys.stderr))
+    for t, reason in run.refused:
+        print(f'gait generate: at t = {t} s: {reason}', file=sys.stderr)
+    print(f'wrote {run.samples} samples ({run.steps} steps) to {args.out}')
     return 0
-
-
-def write_csv(path, times, values, phase):
-    """Write the planner samples with CSV_COLUMNS (SI units)."""
-    names = PHASE_NAMES
-    try:
-        with open(path, 'w', encoding='utf-8') as stream:
-            stream.write(','.join(CSV_COLUMNS) + '\n')
-            for t, row, code in zip(times.tolist(), values.tolist(), phase.tolist()):
-                stream.write(f'{t:.6f},' + ','.join(f'{v:.6f}' for v in row[:SPEED])
-                             + f',{names[code]},{row[SPEED]:.6f},'
-                             + ','.join(f'{v:.6f}' for v in row[PELVIS_CENTRE]) + ','
-                             + ','.join(f'{v:.6f}' for v in row[JOINT_ANGLES]) + '\n')
-    except OSError as error:
-        raise UsageError(f'--out: cannot write {path}: {error.strerror}') from None
 
 
 def command_plot(args):
@@ -201,71 +172,41 @@ def command_plot(args):
         return 0
     from ..analysis.plots import plot_model
     subject = load_subject(args.subject, args.readings)
-    written = plot_model(subject, parse_speeds(args.speeds), gait_options(args),
-                         args.out)
-    for path in written:
+    for path in plot_model(subject, parse_speeds(args.speeds), gait_options(args), args.out):
         print(path)
     return 0
 
 
 COMPARE_SPEEDS = '0.7,1.0,1.3,1.6'
-#: Printed units: (factor from SI, unit, digits) per norms unit.
-DISPLAY = {'m': (100.0, 'cm', 1), 's': (1.0, 's', 3), 'm/s^2': (1.0, 'm/s^2', 2)}
 
 
 def command_compare(args):
-    from ..analysis.human_likeness import compare, curve_agreement, measure_gait
-    from ..norms import load_norms
+    from ..analysis.human_likeness import comparison
     subject = load_subject(args.subject, args.readings)
     options = gait_options(args)
     speeds = parse_speeds(args.speeds)
-    norms = load_norms()
-    rows = compare(subject, speeds, options, norms)
-    curves = []
-    for speed in speeds:
-        if gait_feasibility(subject, speed, options) is None:
-            curves.extend(curve_agreement(measure_gait(subject, speed, options), norms,
-                                          subject.body_height))
+    report = comparison(subject, speeds, options)
     if args.plot:
         from ..analysis.plots import plot_comparison
-        for path in plot_comparison(subject, speeds, options, norms, args.plot):
+        from ..norms import load_norms
+        for path in plot_comparison(subject, speeds, options, load_norms(), args.plot):
             print(path, file=sys.stderr if args.json else sys.stdout)
     if args.json:
-        print(json.dumps({'subject': subject.name, 'body_height': subject.body_height,
-                          'rows': rows, 'curves': curves,
-                          'sources': norms.sources}, indent=2))
+        print(json.dumps(report, indent=2))
         return 0
-    print(f'subject {subject.name} (h = {subject.body_height} m) against the bundled norms; '
-          "band = human spread (saddle_planner/norms); set by: model = the planner's readings, "
-          f'subject = its regressions, cadence = both')
-    header = f'{"quantity":<44} {"v m/s":>5} {"human":>8} {"band":>17} {"planner":>8} ' \
-             f'{"in band":>7}  {"set by":<8} source'
-    print(header)
-    for row in rows:
-        factor, unit, digits = DISPLAY.get(row['unit'], (1.0, row['unit'], 1))
-        name = f'{row["label"]} ({unit})'
-
-        def shown(value):
-            return '-' if value is None else f'{value * factor:.{digits}f}'
-        band = '-' if row['low'] is None else f'{shown(row["low"])} .. {shown(row["high"])}'
-        verdict = {True: 'yes', False: 'no', None: '-'}[row['in_band']]
-        if row['planner'] is None:
-            verdict = 'no gait'
-        print(f'{name[:44]:<44} {row["speed"]:5.2f} {shown(row["mean"]):>8} {band:>17} '
-              f'{shown(row["planner"]):>8} {verdict:>7}  {row["set_by"]:<8} '
-              f'{row["source"] or "no reference at this speed"}')
-    print('curves (share of the gait-lab band the planned curve stays inside):')
-    for entry in curves:
-        print(f'  {entry["curve"]:<14} at {entry["speed"]:.2f} m/s vs {entry["group"]} '
-              f'({entry["group_speed"]:.2f} m/s): {entry["inside_pct"]:5.1f} % inside, '
-              f'largest miss {entry["worst_miss"]:.3g} {entry["unit"]}')
+    print_lines(text.comparison_lines(report))
     return 0
 
 
-def _check_fit_outputs(args):
-    """Refuse, before reading any trial, a name or an output the fit could not honour."""
-    import os
+def _check_fit_arguments(args):
+    """Refuse, before reading any trial, an argument or an output the fit could not honour."""
     from ..node.parameters import check_value, SPEC_BY_NAME
+    if not (math.isfinite(args.height) and 0.5 < args.height <= 2.5):
+        raise UsageError(f'--height: {args.height!r}; allowed: a body height in metres, '
+                         f'0.5 < h <= 2.5')
+    if args.belt_speed is not None and not (math.isfinite(args.belt_speed)
+                                            and 0.1 <= args.belt_speed <= 3.0):
+        raise UsageError(f'--belt-speed: {args.belt_speed!r}; allowed: 0.1 to 3.0 m/s')
     if args.name is not None:
         problem = check_value(SPEC_BY_NAME['subject.name'], args.name)
         if problem is None and (not args.name.strip() or
@@ -292,85 +233,20 @@ def _check_fit_outputs(args):
 
 
 def command_fit(args):
-    from ..gaitlab.events import analyse, parse_marker_option
-    from ..gaitlab.fit import fit_subject, scale_to_height, subject_yaml
-    from ..gaitlab.markers import read_markers
-    from ..gaitlab.parameters_csv import read_parameters
-    if not (math.isfinite(args.height) and 0.5 < args.height <= 2.5):
-        raise UsageError(f'--height: {args.height!r}; allowed: a body height in metres, '
-                         f'0.5 < h <= 2.5')
-    if args.belt_speed is not None and not (math.isfinite(args.belt_speed)
-                                            and 0.1 <= args.belt_speed <= 3.0):
-        raise UsageError(f'--belt-speed: {args.belt_speed!r}; allowed: 0.1 to 3.0 m/s')
-    _check_fit_outputs(args)
-    chosen = parse_marker_option(args.markers)
-    measured = []
-    for path in args.trials:
-        if path.lower().endswith('.csv'):
-            measured.extend(read_parameters(path))
-        else:
-            measured.append(analyse(read_markers(path), chosen, args.belt_speed, args.height))
-    name = args.name or ('height_scaled_subject' if not measured else 'fitted_subject')
-    if measured:
-        subject, regressions, notes = fit_subject(measured, args.height, name)
-    else:
-        subject = SubjectParameters(**dict(scale_to_height(args.height).as_dict(), name=name))
-        regressions, notes = {}, [f'no trials: the default subject scaled to h = '
-                                  f'{args.height} m by dynamic similarity']
-    try:
-        feasible = feasible_speed_range(subject, gait_options(args))
-    except InfeasibleGait as error:
-        raise UsageError(f'the fitted subject has no feasible speed: {error}') from None
-    for trial in measured:          # say which limit of the model stops a measured speed
-        if not feasible.low <= trial.speed <= feasible.high:
-            notes.append(f'{trial.path}: the person walked {trial.speed:.2f} m/s, outside the '
-                         f'feasible {feasible.low:.2f}-{feasible.high:.2f} m/s: '
-                         f'{gait_feasibility(subject, trial.speed, gait_options(args))}')
-    text = subject_yaml(subject, regressions, notes, args.trials)
-    try:
-        with open(args.out, 'w', encoding='utf-8') as stream:
-            stream.write(text)
-    except OSError as error:
-        raise UsageError(f'--out: cannot write {args.out}: {error.strerror}') from None
-    trials = [{'path': m.path, 'speed': m.speed, 'step_length': m.step_length,
-               'step_width': m.step_width, 'heel_strike_angle': m.heel_strike_angle,
-               'stance_fraction': m.stance_fraction,
-               'cadence': getattr(m, 'cadence', None), 'strides': getattr(m, 'strides', None),
-               'events': getattr(m, 'events', None),
-               'filled_frames': getattr(m, 'filled', None)} for m in measured]
-    report = {'out': args.out, 'subject': subject.as_dict(),
-              'regressions': {k: vars(r) for k, r in regressions.items()},
-              'trials': trials, 'notes': notes,
-              'feasible_speed_range': [feasible.low, feasible.high]}
+    from ..gaitlab.person import fit_person
+    _check_fit_arguments(args)
+    fit = fit_person(args.trials, args.height, args.name, gait_options(args), args.markers,
+                     args.belt_speed)
+    with output(args.out) as stream:
+        stream.write(fit.subject_file())
+    report = dict(out=args.out, **fit.as_dict())
     if args.plot:
         from ..analysis.plots import plot_fit
-        report['plots'] = plot_fit(subject, measured, regressions, args.plot)
+        report['plots'] = plot_fit(fit.subject, fit.trials, fit.regressions, args.plot)
     if args.json:
         print(json.dumps(report, indent=2))
         return 0
-    for trial in trials:
-        filled = sum((trial['filled_frames'] or {}).values())
-        cadence = f', {trial["cadence"]:.1f} steps/min' if trial['cadence'] else ''
-        print(f'{trial["path"]}: {trial["speed"]:.2f} m/s, step {trial["step_length"]:.3f} m, '
-              f'width {trial["step_width"]:.3f} m, heel strike '
-              f'{math.degrees(trial["heel_strike_angle"]):.1f} deg'
-              + (f', stance {100 * trial["stance_fraction"]:.1f} %'
-                 if trial['stance_fraction'] is not None else '') + cadence
-              + (f', {trial["strides"]} strides' if trial['strides'] else '')
-              + (f', {filled} gap frames filled' if filled else ''))
-    for fit in regressions.values():
-        quality = ', '.join(f'{k} {v:.3g}' for k, v in (('R^2', fit.r_squared),
-                                                        ('residual SD', fit.residual_sd))
-                            if v is not None)
-        power = (f'^{subject.step_length_exponent:g}'
-                 if fit.name == 'step_length' and subject.step_length_exponent != 1.0 else '')
-        print(f'{fit.name} = {fit.slope:.5g} v{power} + {fit.intercept:.5g}'
-              f'{" (slope kept)" if not fit.slope_fitted else ""}'
-              + (f'; {quality}' if quality else ''))
-    for note in notes:
-        print(f'note: {note}')
-    print(f'wrote {args.out} ({subject.name}, h = {subject.body_height} m); feasible '
-          f'{feasible.low:.2f}-{feasible.high:.2f} m/s')
+    print_lines(text.fit_lines(fit, args.out))
     return 0
 
 
@@ -403,56 +279,27 @@ def command_bag_recover(args):
 
 def command_replan(args):
     from ..analysis.replan import replan
-    worst = replan(args.bag)
-    for name, entry in worst.items():
-        if 'angles_rad' in entry:                       # the pelvis
-            pitch = f', tilt/list/rotation {entry["angles_rad"]:.3g} rad'
-        else:
-            pitch = (f', pitch {entry["pitch_rad"]:.3g} rad'
-                     if name != session.COM_SETPOINT.last_name else '')
-        print(f'{name}: {entry["count"]} setpoints, largest deviation '
-              f'{entry["position_m"]:.3g} m{pitch}')
+    print_lines(text.replan_lines(replan(args.bag)))
     return 0
 
 
-def _walk_profile(args, command):
-    """Return (profile, duration) of --speed/--duration or --profile, checked as generate does."""
-    if args.profile is not None:
-        if args.speed is not None or args.duration is not None:
-            raise UsageError('--profile is instead of --speed/--duration; give one or the other')
-        profile = read_profile(args.profile)
-        return profile, profile[-1][0]
-    if args.speed is None or args.duration is None:
-        raise UsageError(f'{command} needs --speed V --duration S, --profile FILE or --bag BAG')
-    if not (math.isfinite(args.duration) and args.duration > 0.0):
-        raise UsageError(f'--duration: {args.duration!r}; allowed: a duration > 0 s')
-    if not (math.isfinite(args.speed) and args.speed >= 0.0):
-        raise UsageError(f'--speed: {args.speed!r}; allowed: a speed >= 0 m/s')
-    return [(0.0, args.speed)], args.duration
-
-
 def command_animate(args):
-    from ..analysis.animation import (animate, check_output, clip_walk, frame_count,
-                                      planned_walk, session_walk)
+    from ..analysis.animation import (animate, check_output, frame_count, planned_walk,
+                                      session_walk)
     check_output(args.out)
     if args.bag is not None:
         if args.speed is not None or args.profile is not None:
             raise UsageError('--bag is instead of --speed or --profile; give one source')
-        if args.duration is not None and not (math.isfinite(args.duration)
-                                              and args.duration > 0.0):
-            raise UsageError(f'--duration: {args.duration!r}; allowed: a duration > 0 s')
-        subject = load_subject(args.subject) if args.subject else None
-        walk = session_walk(args.bag, subject)
         if args.duration is not None:
-            walk = clip_walk(walk, args.duration)
+            _positive_duration(args.duration)
+        walk = session_walk(args.bag, load_subject(args.subject) if args.subject else None,
+                            args.duration)
     else:
-        profile, duration = _walk_profile(args, 'animate')
+        profile, duration = _walk_profile(
+            args, 'animate needs --speed V --duration S, --profile FILE or --bag BAG')
         frame_count(duration, args.fps)         # refuse before planning
-        subject = load_subject(args.subject, args.readings)
-        speeds = ', '.join(f'{speed:g}' for _, speed in profile[:4])
-        more = ' ...' if len(profile) > 4 else ''
-        walk = planned_walk(subject, profile, duration, PlannerOptions(gait=gait_options(args)),
-                            f'planned: {subject.name}, {speeds}{more} m/s')
+        walk = planned_walk(load_subject(args.subject, args.readings), profile, duration,
+                            PlannerOptions(gait=gait_options(args)))
     frames = animate(walk, args.out, args.fps, frame_png=args.frame_png,
                      progress=_progress_bar(sys.stderr))
     print(f'wrote {frames} frames ({walk.times[-1] - walk.times[0]:.2f} s at {args.fps:g} fps) '
@@ -631,8 +478,24 @@ def build_parser():
     return parser
 
 
+def is_input_error(error):
+    """
+    Tell the input's fault from this package's: InputError and the older input errors.
+
+    SubjectError (model/subject.py) and bag.reader's BagReadError predate InputError; an
+    OSError is a file the system refuses (missing, unreadable, a full disk).
+    """
+    if isinstance(error, (InputError, SubjectError, OSError)):
+        return True
+    try:
+        from ..bag.reader import BagReadError
+    except ImportError:         # no mcap package: no bag was read
+        return False
+    return isinstance(error, BagReadError)
+
+
 def main(argv=None):
-    """Entry point of the `gait` console script."""
+    """Entry point of the `gait` console script: exit 0, 2 (input) or 1 (a fault of ours)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
@@ -640,17 +503,18 @@ def main(argv=None):
     except BrokenPipeError:         # e.g. `gait table | head` (an OSError: caught first)
         sys.stderr.close()
         return 0
-    except (UsageError, SubjectError, ProfileError, InfeasibleGait, ValueError,
-            OSError) as error:      # GaitLabError and NormsError are ValueErrors
-        print(f'gait {args.command}: error: {error}', file=sys.stderr)
-        return 2
     except MemoryError:
         print(f'gait {args.command}: error: out of memory', file=sys.stderr)
         return 2
-    except Exception as error:      # a fault of this package: still one line, and say so
-        print(f'gait {args.command}: internal error: {error!r} (please report it)',
-              file=sys.stderr)
-        return 3
+    except Exception as error:
+        if is_input_error(error):
+            print(f'gait {args.command}: error: {error}', file=sys.stderr)
+            return 2
+        traceback.print_exc()
+        print(f'gait {args.command}: internal error (a fault of saddle_planner, not of the '
+              f'input): {type(error).__name__}: {error}; please report it with the traceback '
+              f'above', file=sys.stderr)
+        return 1
 
 
 if __name__ == '__main__':
