@@ -24,8 +24,9 @@ import numpy as np
 from .plots import plt
 from ..model.errors import InputError
 from ..model.frames import quaternion_pelvis
-from ..model.legs import (ANGLE_COUNT, ANKLE_DORSIFLEXION, HIP_FLEXION, JOINT_ANGLES,
-                          KNEE_FLEXION, leg_points, LegGeometry, PELVIS_CENTRE, pelvis_rotation)
+from ..model.legs import (ANGLE_COUNT, ANKLE_DORSIFLEXION, HIP_FLEXION, JOINT_ANGLES, JOINTS,
+                          KNEE_FLEXION, LEG_ANGLES, leg_points, LegGeometry, PELVIS_ANGLES,
+                          PELVIS_CENTRE, PELVIS_ROTATION, pelvis_rotation)
 from ..model.step import (COM_VX, COM_X, COM_Y, COM_Z, CYCLE, foot_contacts, PHASE_NAMES,
                           SPEED)
 
@@ -38,6 +39,8 @@ FORMATS = ('.gif', '.mp4')
 #: Figure size (inches) and resolution: 960 x 336 pixels.
 FIGURE_SIZE, DPI = (12.0, 4.2), 80
 LEFT_COLOUR, RIGHT_COLOUR = '#1f77b4', '#d62728'
+#: A logged pelvis pose as read here: its position, then frames.quaternion_pelvis's angles.
+POSE_POSITION, POSE_ANGLES = slice(0, 3), slice(3, 6)
 JOINT_PANELS = (('hip_curve', HIP_FLEXION, 'hip flexion'), ('knee_curve', KNEE_FLEXION,
                                                             'knee flexion'),
                 ('ankle_curve', ANKLE_DORSIFLEXION, 'ankle dorsiflexion'))
@@ -245,7 +248,7 @@ def animate(walk, out, fps=20.0, norms=None, frame_png=None, progress=None):
             artists[f'{key}_{side}_now'], = axis.plot([], [], 'o', color=colour, markersize=6)
         artists[f'{key}_cursor'] = axis.axvline(0.0, color=LEFT_COLOUR, linewidth=1.0,
                                                 alpha=0.6)
-        values = np.concatenate([degrees[:, joint], degrees[:, 4 + joint]]
+        values = np.concatenate([degrees[:, joint], degrees[:, len(JOINTS) + joint]]
                                 + [curve.scaled(g, h)[2] for g in curve.groups]
                                 + [curve.scaled(g, h)[3] for g in curve.groups])
         values = values[np.isfinite(values)]
@@ -288,7 +291,7 @@ def animate(walk, out, fps=20.0, norms=None, frame_png=None, progress=None):
                             f'{chosen.speed:.2f} m/s')
         for key, joint, _ in JOINT_PANELS:
             for leg, side in enumerate(('left', 'right')):
-                column = degrees[:, 4 * leg + joint]
+                column = degrees[:, len(JOINTS) * leg + joint]
                 now = percent[side][i]
                 trace = artists[f'{key}_{side}_trace']
                 mark = artists[f'{key}_{side}_now']
@@ -394,10 +397,11 @@ def session_walk(bag_path, subject=None, duration=None):
             p, q = message.pose.position, message.pose.orientation
             values.append((p.x, p.y, p.z) + quaternion_pelvis(q.x, q.y, q.z, q.w))
         elif spec is session.JOINT_SETPOINTS:
-            if len(message.position) < 8:
+            if len(message.position) < LEG_ANGLES.stop:
                 raise BagReadError(f'{topic} at log time {log_time} ns: '
-                                   f'{len(message.position)} joint positions; expected 8')
-            values.append(tuple(message.position[:8]))
+                                   f'{len(message.position)} joint positions; expected '
+                                   f'{LEG_ANGLES.stop}')
+            values.append(tuple(message.position[LEG_ANGLES]))
         else:
             values.append(message.data)
         times.append(log_time)
@@ -412,23 +416,26 @@ def session_walk(bag_path, subject=None, duration=None):
     values = np.zeros((t.size, CYCLE + 1))
     values[:, COM_X:COM_Z + 1] = com
     if t.size > 1:
-        values[:, COM_VX] = np.gradient(com[:, 0], t)
+        values[:, COM_VX] = np.gradient(values[:, COM_X], t)
     joint_t = (np.array(series[session.JOINT_SETPOINTS][0]) - start) * 1e-9
     joints = np.array(series[session.JOINT_SETPOINTS][1])
     angles = np.zeros((t.size, ANGLE_COUNT))
-    angles[:, :8] = np.column_stack([np.interp(t, joint_t, joints[:, k]) for k in range(8)])
+    angles[:, LEG_ANGLES] = np.column_stack([np.interp(t, joint_t, joints[:, k])
+                                             for k in range(LEG_ANGLES.stop)])
     cycle_t = (np.array(series[session.GAIT_CYCLE][0]) - start) * 1e-9
     cycle = np.unwrap(np.array(series[session.GAIT_CYCLE][1]), period=1.0)
     values[:, CYCLE] = np.mod(np.interp(t, cycle_t, cycle), 1.0)
     pelvis_t, pelvis = series[session.PELVIS_SETPOINT]
     if pelvis_t:
         pelvis_t, pelvis = (np.array(pelvis_t) - start) * 1e-9, np.array(pelvis)
-        pelvis[:, 3:] = np.unwrap(pelvis[:, 3:], axis=0)     # interpolate no jump at +-pi
-        pose = np.column_stack([np.interp(t, pelvis_t, pelvis[:, k]) for k in range(6)])
-        centre, angles[:, 8:] = pose[:, :3], pose[:, 3:]
+        # Unwrapped, so that interpolation makes no jump at +-pi.
+        pelvis[:, POSE_ANGLES] = np.unwrap(pelvis[:, POSE_ANGLES], axis=0)
+        pose = np.column_stack([np.interp(t, pelvis_t, pelvis[:, k])
+                                for k in range(POSE_ANGLES.stop)])
+        centre, angles[:, PELVIS_ANGLES] = pose[:, POSE_POSITION], pose[:, POSE_ANGLES]
     else:                                   # logged before the pelvis had its own pose
         centre = com - [0.0, 0.0, LegGeometry.of(subject).hip_drop]
-        angles[:, 10] = pelvis_rotation(values)
+        angles[:, PELVIS_ROTATION] = pelvis_rotation(values)
     phase = np.zeros(t.size, dtype=np.int8)
     phase_t, codes = series[session.GAIT_PHASE]
     if phase_t:

@@ -9,7 +9,8 @@ import numpy as np  # noqa: E402
 
 from .human_likeness import measure_gait  # noqa: E402
 from ..model import gait_feasibility, gait_parameters  # noqa: E402
-from ..model.legs import JOINT_ANGLES, PELVIS_ANGLES, PELVIS_CENTRE, sample_joints  # noqa: E402
+from ..model.legs import (  # noqa: E402
+    JOINT_ANGLES, PELVIS_CENTRE, PELVIS_LIST, PELVIS_ROTATION, PELVIS_TILT, sample_joints)
 from ..model.step import (  # noqa: E402
     COM_X, COM_Y, COM_Z, DOUBLE_SUPPORT, LEFT_PITCH, LEFT_SUPPORT, LEFT_X, LEFT_Z, STANDING)
 from ..model.stride import steady_steps  # noqa: E402
@@ -103,10 +104,10 @@ def plot_model(subject, speeds, options, out_dir):
     return written
 
 
-#: The pelvis figure's panels: angle index in PELVIS_ANGLES and title.
-PELVIS_PANELS = ((0, 'Pelvis tilt (+ = anterior, about y)'),
-                 (1, 'Pelvis list (+ = left side up, about x)'),
-                 (2, 'Pelvis rotation (+ = right hip forward, about z)'))
+#: The pelvis figure's panels: angle index (legs.JOINT_ANGLES order) and title.
+PELVIS_PANELS = ((PELVIS_TILT, 'Pelvis tilt (+ = anterior, about y)'),
+                 (PELVIS_LIST, 'Pelvis list (+ = left side up, about x)'),
+                 (PELVIS_ROTATION, 'Pelvis rotation (+ = right hip forward, about z)'))
 
 
 def plot_pelvis(subject, speeds, options, cycles, colours, out_dir):
@@ -115,7 +116,7 @@ def plot_pelvis(subject, speeds, options, cycles, colours, out_dir):
     for colour, speed in zip(colours, speeds):
         cycle, values, _ = cycles[speed]
         label, style = _label(subject, speed, options)
-        angles = np.degrees(values[:, JOINT_ANGLES][:, PELVIS_ANGLES])
+        angles = np.degrees(values[:, JOINT_ANGLES])
         for (index, _), axis in zip(PELVIS_PANELS, axes):
             axis.plot(cycle, angles[:, index], style, color=colour, label=label)
         axes[3].plot(cycle, values[:, PELVIS_CENTRE][:, 2] - values[:, COM_Z], style,

@@ -34,7 +34,7 @@ import re
 from xml.sax.saxutils import quoteattr
 
 from ..model.errors import InputError
-from ..model.legs import DEFAULT_JOINT_NAMES, JOINTS, LegGeometry, LIMIT_KEYS
+from ..model.legs import DEFAULT_JOINT_NAMES, JOINTS, LegGeometry, LIMIT_KEYS, PELVIS_ANGLES
 
 #: Placeholder actuator limits (URDF requires them; the planner knows no torques).
 EFFORT, VELOCITY = 1000.0, 20.0
@@ -103,7 +103,7 @@ def leg_urdf(subject, names=DEFAULT_JOINT_NAMES):
     h, d = subject.body_height, subject.foot_cor_distance
     half = geometry.hip_half_width
     robot = f'saddle_planner_{subject.name}'.replace(' ', '_')
-    tilt, list_, rotation = names[2 * len(JOINTS):]
+    tilt, list_, rotation = names[PELVIS_ANGLES]
     pelvis_box = _visual(f'<box size="{_vector(0.06 * h, 2 * half, 0.04 * h)}"/>')
     parts = [f'<?xml version="1.0"?>\n<!-- The leg model of subject {subject.name!s} '
              f'(h = {h:g} m) by `gait urdf` (saddle_planner/analysis/urdf.py): joints named '
@@ -121,7 +121,7 @@ def leg_urdf(subject, names=DEFAULT_JOINT_NAMES):
         parts.append(_joint(name, 'revolute', parent, child, axis=axis, limits=limits))
         parent = child
     for leg, (side, sign) in enumerate((('left', 1.0), ('right', -1.0))):
-        joint = dict(zip(JOINTS, names[4 * leg:4 * leg + 4]))
+        joint = dict(zip(JOINTS, names[len(JOINTS) * leg:len(JOINTS) * (leg + 1)]))
         limits = {j: (getattr(subject, low), getattr(subject, high))
                   for j, (low, high) in zip(JOINTS, LIMIT_KEYS)}
         colour = side

@@ -28,9 +28,11 @@ PELVIS_JOINTS = ('pelvis_tilt', 'pelvis_list', 'pelvis_rotation')
 DEFAULT_JOINT_NAMES = tuple(f'{side}_{joint}' for side in ('left', 'right')
                             for joint in JOINTS) + PELVIS_JOINTS
 HIP_FLEXION, HIP_ABDUCTION, KNEE_FLEXION, ANKLE_DORSIFLEXION = range(4)
-#: Angles per row: both legs' JOINTS, then PELVIS_JOINTS.
+#: Angles per row: both legs' JOINTS (left, then right), then PELVIS_JOINTS.
 ANGLE_COUNT = len(DEFAULT_JOINT_NAMES)
-PELVIS_ANGLES = slice(2 * len(JOINTS), ANGLE_COUNT)
+LEG_ANGLES = slice(0, 2 * len(JOINTS))
+PELVIS_ANGLES = slice(LEG_ANGLES.stop, ANGLE_COUNT)
+PELVIS_TILT, PELVIS_LIST, PELVIS_ROTATION = range(PELVIS_ANGLES.start, ANGLE_COUNT)
 #: Subject limits of each joint: (name of the min key, name of the max key).
 LIMIT_KEYS = tuple((f'{joint}_min', f'{joint}_max') for joint in JOINTS)
 
