@@ -20,7 +20,7 @@ import os
 import sys
 import traceback
 
-from . import text
+from .text import comparison_lines, fit_lines, replan_lines, table_lines
 from ..argparsing import DefaultsShown, OneLineParser
 from ..model import GaitOptions, InputError, PlannerOptions, SubjectError, SubjectParameters
 from ..model.gait import A_Y_LAWS, COM_HEIGHT_LAWS, READINGS
@@ -29,8 +29,6 @@ from ..model.profiles import read_profile
 from ..model.subject import PAPER_SUBJECT
 
 DEFAULT_SPEEDS = '0.6,1.0,1.4,1.8,2.2'
-
-
 #: Most speeds one command plans, and the fastest (m/s): far above any walk, still readable.
 MAX_SPEEDS, MAX_SPEED = 100, 10.0
 
@@ -101,13 +99,13 @@ def _walk_profile(args, needs):
 
 
 @contextlib.contextmanager
-def output(path, option='--out'):
-    """Open `path` to write text; the system refusing it is a UsageError naming `option`."""
+def output(path):
+    """Open `path` (an --out) to write text; the system refusing it is a UsageError."""
     try:
         with open(path, 'w', encoding='utf-8') as stream:
             yield stream
     except OSError as error:
-        raise UsageError(f'{option}: cannot write {path}: {error.strerror}') from None
+        raise UsageError(f'--out: cannot write {path}: {error.strerror}') from None
 
 
 def print_lines(lines):
@@ -138,7 +136,7 @@ def command_table(args):
     if args.json:
         print(json.dumps(table.rows, indent=2))
         return 0
-    print_lines(text.table_lines(table, subject, args.readings, args.a_y_law))
+    print_lines(table_lines(table, subject, args.readings, args.a_y_law))
     return 0
 
 
@@ -194,7 +192,7 @@ def command_compare(args):
     if args.json:
         print(json.dumps(report, indent=2))
         return 0
-    print_lines(text.comparison_lines(report))
+    print_lines(comparison_lines(report))
     return 0
 
 
@@ -246,7 +244,7 @@ def command_fit(args):
     if args.json:
         print(json.dumps(report, indent=2))
         return 0
-    print_lines(text.fit_lines(fit, args.out))
+    print_lines(fit_lines(fit, args.out))
     return 0
 
 
@@ -279,7 +277,7 @@ def command_bag_recover(args):
 
 def command_replan(args):
     from ..analysis.replan import replan
-    print_lines(text.replan_lines(replan(args.bag)))
+    print_lines(replan_lines(replan(args.bag)))
     return 0
 
 
