@@ -150,7 +150,7 @@ def wait_standing(probe, topics, timeout=12.0):
 def assert_still(probe, topics):
     # Setpoints published just before the phase turned to standing may reach the probe after
     # the phase message (no order across topics): let them arrive before measuring.
-    probe.spin_for(0.1)
+    probe.spin_for(0.3)
     topics['com_setpoint'].clear()
     probe.spin_for(0.5)
     messages = topics['com_setpoint']
@@ -338,12 +338,12 @@ GOOD = (
 @pytest.mark.parametrize('mangle, message', [
     (lambda t: t.replace('      body_height: 1.71', ''), 'subject.body_height: missing'),
     (lambda t: t.replace('body_height: 1.71', 'body_height: 2'),
-     'subject.body_height: expected a float (write 2.0)'),
+     'subject.body_height: expected a float (write 2.0, not 2)'),
     (lambda t: t.replace('rate_hz: 250.0', 'rate_hz: 5000.0'),
      'parameter rate_hz: 5000.0 is out of range; allowed: 1.0 to 1000.0'),
     (lambda t: t.replace('rate_hz: 250.0', 'rate_hx: 250.0'), "unknown parameter 'rate_hx'"),
     (lambda t: t.replace('rate_hz: 250.0', 'rate_hz: 250'),
-     'parameter rate_hz: expected a float (write 250.0)'),
+     'parameter rate_hz: expected a float (write 250.0, not 250)'),
     (lambda t: t.replace('a_y_law', 'x').replace('rate_hz: 250.0', 'a_y_law: "cubic"'),
      "parameter a_y_law: 'cubic' is not allowed; allowed: paper, dimensional"),
 ])

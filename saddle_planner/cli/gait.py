@@ -26,7 +26,7 @@ from ..model import GaitOptions, InputError, PlannerOptions, SubjectError, Subje
 from ..model.gait import A_Y_LAWS, COM_HEIGHT_LAWS, READINGS
 from ..model.legs import DEFAULT_JOINT_NAMES
 from ..model.profiles import read_profile
-from ..model.subject import PAPER_SUBJECT
+from ..model.subject import PAPER_SUBJECT, SUBJECT_KEY_BY_NAME
 
 DEFAULT_SPEEDS = '0.6,1.0,1.4,1.8,2.2'
 #: Most speeds one command plans, and the fastest (m/s): far above any walk, still readable.
@@ -198,10 +198,11 @@ def command_compare(args):
 
 def _check_fit_arguments(args):
     """Refuse, before reading any trial, an argument or an output the fit could not honour."""
-    from ..node.parameters import check_value, SPEC_BY_NAME
-    if not (math.isfinite(args.height) and 0.5 < args.height <= 2.5):
-        raise UsageError(f'--height: {args.height!r}; allowed: a body height in metres, '
-                         f'0.5 < h <= 2.5')
+    from ..settings import check_value, SPEC_BY_NAME
+    height = SUBJECT_KEY_BY_NAME['body_height']
+    if height.problem(args.height):
+        raise UsageError(f'--height: {args.height!r}; allowed: {height.meaning}, '
+                         f'{height.low} to {height.high} {height.unit}')
     if args.belt_speed is not None and not (math.isfinite(args.belt_speed)
                                             and 0.1 <= args.belt_speed <= 3.0):
         raise UsageError(f'--belt-speed: {args.belt_speed!r}; allowed: 0.1 to 3.0 m/s')
@@ -324,12 +325,13 @@ def build_parser():
         sub.add_argument('--subject', metavar='FILE',
                          help='subject parameter YAML (default: the embedded typical adult; '
                               "with --readings paper, the paper's subject)")
-        sub.add_argument('--readings', choices=READINGS, default='human',
+        sub.add_argument('--readings', choices=READINGS, default=GaitOptions.readings,
                          help='human (default: follow people where the paper is silent) or '
                               "paper (the paper's model alone, to reproduce its results)")
-        sub.add_argument('--a-y-law', choices=A_Y_LAWS, default='paper',
-                         help='mediolateral amplitude law (default: paper)')
-        sub.add_argument('--com-height-law', choices=COM_HEIGHT_LAWS, default=None,
+        sub.add_argument('--a-y-law', choices=A_Y_LAWS, default=GaitOptions.a_y_law,
+                         help=f'mediolateral amplitude law (default: {GaitOptions.a_y_law})')
+        sub.add_argument('--com-height-law', choices=COM_HEIGHT_LAWS,
+                         default=GaitOptions.com_height_law,
                          help='vertical CoM shape, eq. 8 (default: smooth; paper with '
                               '--readings paper)')
 
