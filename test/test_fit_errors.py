@@ -6,7 +6,6 @@ rate the events cannot use, damaged cells, and the TRC and CSV dialects other to
 when unambiguous, else refused saying why). Errors are one line on stderr and exit 2.
 """
 
-
 from conftest import gait
 from gait_lab_synthetic import planned_markers, write_trc
 import numpy as np

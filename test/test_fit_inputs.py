@@ -5,7 +5,6 @@ Issue 19, findings 4, 5 and 6 (in part): each case is one line and exit 2, namin
 the file, or the file written must parse and read back as what was asked.
 """
 
-
 from conftest import gait
 from gait_lab_synthetic import planned_markers, write_c3d, write_trc
 import pytest

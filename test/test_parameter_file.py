@@ -6,7 +6,6 @@ dotted and nested names, repeated keys and `-p`; then `gait table`/`compare` and
 node are shown to take the same subject from a file where two sections set it.
 """
 
-
 from conftest import gait, REPO
 import pytest
 import rclpy
