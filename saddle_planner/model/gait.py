@@ -13,6 +13,7 @@ import math
 import numpy as np
 from scipy.optimize import brentq
 
+from .errors import InputError
 from .subject import DOUBLE_SUPPORT_STANCE, float_problem, SubjectParameters
 
 #: Standard gravity (m/s^2, CGPM 1901): the acceleration margin's g.
@@ -47,7 +48,7 @@ HEEL_STRIKE_TOLERANCE = 1e-12
 GAIT_CACHE_SIZE = 4096
 
 
-class InfeasibleGait(ValueError):
+class InfeasibleGait(InputError):
     """The model has no physical gait for this subject at this speed."""
 
 
