@@ -16,6 +16,7 @@ from ..model.frames import quaternion_pelvis, quaternion_pitch
 from ..model.legs import JOINT_ANGLES, PELVIS_ANGLES, PELVIS_CENTRE
 from ..model.step import COM_X, LEFT_PITCH, LEFT_X, RIGHT_PITCH, RIGHT_X
 from ..settings import settings_from
+from ..units import NS_PER_S, S_PER_NS
 
 #: Each setpoint topic: its first position channel and its pitch channel (None: the CoM;
 #: PELVIS: the pelvis's tilt, list and rotation, compared as angles_rad).
@@ -57,13 +58,13 @@ def replan(path):
         spec, kind = topics[topic]
         message = decode(data, kind, topic, log_time)
         if spec is session.ACTIVATION:
-            origin = message.sec * 1_000_000_000 + message.nanosec
+            origin = message.sec * NS_PER_S + message.nanosec
         elif spec is session.APPLIED_COMMAND:
             planner.command(message.data,
-                            None if origin is None else (log_time - origin) * 1e-9)
+                            None if origin is None else (log_time - origin) * S_PER_NS)
         elif origin is not None:
-            stamp = message.header.stamp.sec * 1_000_000_000 + message.header.stamp.nanosec
-            row, _ = planner.sample((stamp - origin) * 1e-9)
+            stamp = message.header.stamp.sec * NS_PER_S + message.header.stamp.nanosec
+            row, _ = planner.sample((stamp - origin) * S_PER_NS)
             first, pitch_column = COLUMNS[spec.last_name]
             position = message.pose.position
             error = max(abs(position.x - row[first]), abs(position.y - row[first + 1]),

@@ -26,6 +26,7 @@ from mcap.stream_reader import breakup_chunk
 from mcap.writer import MCAP0_MAGIC as MAGIC
 import yaml
 
+from ..model.errors import InputError
 from ..units import NS_PER_S
 
 #: The record types of MCAP (https://mcap.dev/spec); the ones this reader parses, by class.
@@ -46,7 +47,7 @@ _INDEX_HEAD, _INDEX_ENTRY = _U16.size + _U32.size, 2 * _U64.size
 _SHORTEST_BODY = 8
 
 
-class BagReadError(ValueError):
+class BagReadError(InputError):
     """A path is not a bag this reader can read; the message says why."""
 
 

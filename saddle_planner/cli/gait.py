@@ -22,7 +22,7 @@ import traceback
 
 from .text import comparison_lines, fit_lines, replan_lines, table_lines
 from ..argparsing import DefaultsShown, OneLineParser
-from ..model import GaitOptions, InputError, PlannerOptions, SubjectError, SubjectParameters
+from ..model import GaitOptions, InputError, PlannerOptions, SubjectParameters
 from ..model.gait import A_Y_LAWS, COM_HEIGHT_LAWS, READINGS
 from ..model.legs import DEFAULT_JOINT_NAMES
 from ..model.profiles import read_profile
@@ -479,19 +479,8 @@ def build_parser():
 
 
 def is_input_error(error):
-    """
-    Tell the input's fault from this package's: InputError and the older input errors.
-
-    SubjectError (model/subject.py) and bag.reader's BagReadError predate InputError; an
-    OSError is a file the system refuses (missing, unreadable, a full disk).
-    """
-    if isinstance(error, (InputError, SubjectError, OSError)):
-        return True
-    try:
-        from ..bag.reader import BagReadError
-    except ImportError:         # no mcap package: no bag was read
-        return False
-    return isinstance(error, BagReadError)
+    """Tell the input's fault from this package's: an InputError, or a file the system refuses."""
+    return isinstance(error, (InputError, OSError))
 
 
 def main(argv=None):

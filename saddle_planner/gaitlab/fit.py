@@ -21,7 +21,8 @@ import math
 import numpy as np
 
 from .markers import GaitLabError
-from ..model.subject import PAPER_SPEEDS, SPEED_SPAN, SubjectError, SubjectParameters
+from ..model.subject import (PAPER_SPEEDS, SPEED_SPAN, SUBJECT_KEY_BY_NAME, SubjectError,
+                             SubjectParameters)
 
 #: The paper's subject's height (m); scaling starts from it.
 REFERENCE_HEIGHT = SubjectParameters().body_height
@@ -72,9 +73,9 @@ def scale_to_height(height, base=None) -> SubjectParameters:
     then scales as a length). Ratios of body height are unchanged.
     """
     base = base or SubjectParameters()
-    if not (isinstance(height, float) and math.isfinite(height) and 0.5 < height <= 2.5):
-        raise SubjectError(f'body_height: {height!r}; allowed: a height in metres, '
-                           f'0.5 < h <= 2.5')
+    problem = SUBJECT_KEY_BY_NAME['body_height'].problem(height)
+    if problem:
+        raise SubjectError(f'body_height: {problem}')
     k = height / base.body_height
     root = math.sqrt(k)
     values = base.as_dict()

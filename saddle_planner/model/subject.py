@@ -16,6 +16,8 @@ parameter table are all made from it (saddle_planner/settings.py).
 from dataclasses import dataclass, fields
 import math
 
+from .errors import InputError
+
 #: The walking speeds over which the paper's regressions were fitted (m/s).
 PAPER_SPEEDS = (0.6, 2.2)
 #: The speeds the planner looks for a gait in (m/s): from exoskeleton walking (0.1 m/s) to
@@ -45,7 +47,7 @@ SWING_PITCH_SINE = 0.2
 RANGE_OF_MOTION_JOINTS = ('hip_flexion', 'hip_abduction', 'knee_flexion', 'ankle_dorsiflexion')
 
 
-class SubjectError(ValueError):
+class SubjectError(InputError):
     """A subject parameter is missing, unknown, of the wrong type or out of range."""
 
 
