@@ -2,8 +2,10 @@
 
 import numpy as np
 
-from saddle_planner.model import StepPlanner
-from saddle_planner.model.step import CHANNELS
+from saddle_planner.model import PlannerOptions, StepPlanner
+from saddle_planner.model.planner import HANDOVER_MARGIN
+from saddle_planner.model.step import (CHANNELS, COM_X, COM_Y, COM_Z, LEFT_X, LEFT_Z, RIGHT_X,
+                                       RIGHT_Z)
 from saddle_planner.model.stride import sample_steps
 
 #: Position channels (CoM and both feet, pitch included; not the velocities).
@@ -45,3 +47,15 @@ def velocity_jump_ratio(subject, steps):
     fine, coarse = largest[16000.0], largest[4000.0]
     ratio = np.divide(fine, coarse, out=np.zeros_like(fine), where=coarse > 0.0)
     return dict(zip([CHANNELS[c] for c in POSITIONS], ratio))
+
+
+#: The channels a hand-over between plans may not make jump: the CoM and both feet's x and z.
+HANDOVER_POSITIONS = [COM_X, COM_Y, COM_Z, LEFT_X, LEFT_Z, RIGHT_X, RIGHT_Z]
+
+
+def walking_planner(subject, speed=1.2, margin=HANDOVER_MARGIN):
+    """Return a planner commanded to `speed` and sampled at its first step's start."""
+    planner = StepPlanner(subject, PlannerOptions(handover_margin=margin))
+    planner.command(speed, 0.0)
+    planner.sample(margin)                  # the first step starts a margin after the command
+    return planner

@@ -1,13 +1,17 @@
 """Synthetic gait-lab trials written from the planner's own trajectories (TRC and C3D)."""
 
+from conftest import TALL_SUBJECT
 import numpy as np
-
 from saddle_planner.model.step import (COM_X, COM_Y, COM_Z, LEFT_PITCH, LEFT_X, LEFT_Y, LEFT_Z,
                                        RIGHT_PITCH, RIGHT_X, RIGHT_Y, RIGHT_Z)
 from saddle_planner.model.stride import sample_steps, steady_steps
+from saddle_planner.parameter_file import load_subject_file
 
 ISB = {'left_heel': 'L_FCC', 'right_heel': 'R_FCC', 'left_toe': 'L_FM2', 'right_toe': 'R_FM2'}
 PIG = {'left_heel': 'LHEE', 'right_heel': 'RHEE', 'left_toe': 'LTOE', 'right_toe': 'RTOE'}
+#: The subject and the speeds (m/s) of synthetic_trials.
+TALL = load_subject_file(TALL_SUBJECT)
+SYNTHETIC_SPEEDS = (0.9, 1.3, 1.7)
 PELVIS = {'isb': ('L_IAS', 'R_IAS', 'L_IPS', 'R_IPS'), 'pig': ('LASI', 'RASI', 'LPSI', 'RPSI')}
 
 
@@ -58,13 +62,18 @@ def write_trc(path, time, markers, direction=1.0, units='mm'):
     path.write_text('\n'.join(lines) + '\n')
 
 
-def write_c3d(path, time, markers, rate=100.0):
-    """Write markers as a C3D (mm, Z up), missing points flagged with a negative residual."""
+def write_c3d(path, time, markers, rate=100.0, units='mm', scale=1000.0, damage=None):
+    """
+    Write markers (m) as a C3D (Z up), missing points flagged with a negative residual.
+
+    `units` is what POINT:UNITS says and `scale` what the metres are multiplied by; `damage`
+    (frame, marker, axis, value) replaces one cell as it is written. Returns `path`.
+    """
     import warnings
 
     import c3d
     names = list(markers)
-    writer = c3d.Writer(point_rate=rate, analog_rate=0.0, point_units='mm  ')
+    writer = c3d.Writer(point_rate=rate, analog_rate=0.0, point_units=units.ljust(4))
     writer.set_point_labels(names)
     frames = []
     for frame in range(len(time)):
@@ -72,11 +81,28 @@ def write_c3d(path, time, markers, rate=100.0):
         for i, name in enumerate(names):
             xyz = markers[name][frame]
             if np.all(np.isfinite(xyz)):
-                points[i, :3] = xyz * 1000.0
+                points[i, :3] = xyz * scale
             else:
                 points[i, 3] = -1.0
+        if damage and frame == damage[0]:
+            points[names.index(damage[1]), damage[2]] = damage[3]
         frames.append((points, np.zeros((0, 0), dtype=np.float32)))
     writer.add_frames(frames)
     with open(path, 'wb') as stream, warnings.catch_warnings():
         warnings.simplefilter('ignore')
         writer.write(stream)
+    return path
+
+
+def synthetic_trials(folder):
+    """Write TRC trials (walking +x and -x) and C3D trials of TALL at SYNTHETIC_SPEEDS."""
+    paths = {}
+    for i, speed in enumerate(SYNTHETIC_SPEEDS):
+        time, markers = planned_markers(TALL, speed, seed=i)
+        trc = folder / f'walk_{speed}.trc'
+        write_trc(trc, time, markers, direction=1.0 if i % 2 == 0 else -1.0)
+        c3d = folder / f'walk_{speed}.c3d'
+        time, markers = planned_markers(TALL, speed, seed=10 + i, names='pig')
+        write_c3d(c3d, time, markers)
+        paths[speed] = (trc, c3d)
+    return paths

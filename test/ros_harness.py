@@ -14,6 +14,7 @@ import time
 
 from conftest import python_env, REPO
 from geometry_msgs.msg import PoseStamped
+from lifecycle_msgs.srv import ChangeState, GetState
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 import rclpy
@@ -142,6 +143,19 @@ def set_parameter(probe, name, value):
                       idempotent=True).results[0]      # setting a value twice sets it once
 
 
+def change_state(probe, transition_id):
+    """Ask the planner in the probe's namespace for a lifecycle transition; return its success."""
+    request = ChangeState.Request()
+    request.transition.id = transition_id
+    return probe.call(ChangeState, 'saddle_planner/change_state', request).success
+
+
+def lifecycle_state(probe):
+    """Return the planner's lifecycle state (lifecycle_msgs/State; asked again if lost)."""
+    return probe.call(GetState, 'saddle_planner/get_state', GetState.Request(),
+                      idempotent=True).current_state
+
+
 def ensure_rclpy():
     """Initialise rclpy once for the test process."""
     if not rclpy.ok():
@@ -188,5 +202,6 @@ def record_session(root, commands, *ros_args):
             'output': process.output()}
 
 
-__all__ = ['ensure_rclpy', 'LATCHED', 'output_once_publishing', 'PlannerProcess', 'Probe',
-           'record_session', 'RELIABLE', 'REPO', 'set_parameter', 'unique_namespace']
+__all__ = ['change_state', 'ensure_rclpy', 'LATCHED', 'lifecycle_state', 'output_once_publishing',
+           'PlannerProcess', 'Probe', 'record_session', 'RELIABLE', 'REPO', 'set_parameter',
+           'unique_namespace']

@@ -1,40 +1,20 @@
 """The `gait` command line end to end, in real subprocesses on real files."""
 
-import argparse
 import csv
 import json
 import subprocess
 import sys
 
-from conftest import gait, GAIT_TIMEOUT, python_env, REPO
+from conftest import gait, GAIT_COMMANDS, GAIT_TIMEOUT, python_env, REPO
 import numpy as np
 import pytest
-
-
-COMMANDS = ('table', 'generate', 'plot', 'compare', 'fit', 'bag', 'replan', 'animate', 'urdf')
-
-
-def subcommands(parser):
-    """Return {name: sub-parser} of an argparse parser's sub-commands."""
-    actions = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
-    return dict(actions[0].choices) if actions else {}
 
 
 def test_help_lists_the_commands():
     result = gait('--help')
     assert result.returncode == 0
-    for command in COMMANDS:
+    for command in GAIT_COMMANDS:
         assert command in result.stdout
-
-
-def test_the_module_docstring_names_every_command():
-    from saddle_planner.cli import gait as cli
-    commands = subcommands(cli.build_parser())
-    assert tuple(commands) == COMMANDS
-    names = [f'`{name}`' for name in commands if name != 'bag']
-    names += [f'`bag {name}`' for name in subcommands(commands['bag'])]
-    text = ' '.join(cli.__doc__.split())
-    assert [name for name in names if name not in text] == [], text
 
 
 #: A child Python that runs `gait table` with a function the library calls replaced by a

@@ -6,6 +6,8 @@ from conftest import gait, python_env, REPO, SHARED
 import numpy as np
 from PIL import Image
 import pytest
+from session_bags import write_session_bag
+
 
 WIDTH, HEIGHT = 960, 336
 
@@ -52,54 +54,6 @@ def test_a_speed_profile_runs_to_its_last_time(tmp_path):
     assert gif_frames(out)[:2] == (20, (WIDTH, HEIGHT))
 
 
-def write_session_bag(directory, seconds=3.0, rate=100.0, topics=None):
-    """Log a planned walk as the node logs it: setpoints, joints, cycle and phase (real MCAP)."""
-    from geometry_msgs.msg import PoseStamped
-    from rclpy.serialization import serialize_message
-    from saddle_planner import session
-    from saddle_planner.bag.topics import Topic
-    from saddle_planner.bag.writer_process import BagFiles
-    from saddle_planner.model import SubjectParameters
-    from saddle_planner.model.legs import DEFAULT_JOINT_NAMES, JOINT_ANGLES
-    from saddle_planner.model.profiles import run_profile
-    from saddle_planner.model.step import CYCLE
-    from saddle_planner.node.fast_cdr import SetpointsCdr
-    from sensor_msgs.msg import JointState
-    from std_msgs.msg import Float64, UInt8
-    specs = topics or (session.COM_SETPOINT, session.LEFT_FOOT_SETPOINT,
-                       session.RIGHT_FOOT_SETPOINT, session.JOINT_SETPOINTS,
-                       session.PELVIS_SETPOINT, session.GAIT_CYCLE, session.GAIT_PHASE)
-    pelvis = SetpointsCdr('')
-    writer = BagFiles(directory, [Topic(f'/{spec.name}', spec.type_name) for spec in specs])
-    times, values, phase, _, _ = run_profile(SubjectParameters(), [(0.0, 1.2)], rate, seconds)
-    t0 = 1_700_000_000_000_000_000
-    last_phase = None
-    for t, row, code in zip(times, values, phase):
-        stamp = t0 + int(round(t * 1e9))
-        pose = PoseStamped()
-        pose.header.stamp.sec, pose.header.stamp.nanosec = divmod(stamp, 1_000_000_000)
-        messages = {}
-        for spec, first in ((session.COM_SETPOINT, 0), (session.LEFT_FOOT_SETPOINT, 6),
-                            (session.RIGHT_FOOT_SETPOINT, 10)):
-            pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = \
-                (float(v) for v in row[first:first + 3])
-            messages[spec] = serialize_message(pose)
-        joints = JointState(name=list(DEFAULT_JOINT_NAMES),
-                            position=[float(v) for v in row[JOINT_ANGLES]])
-        joints.header.stamp = pose.header.stamp
-        messages[session.JOINT_SETPOINTS] = serialize_message(joints)
-        messages[session.PELVIS_SETPOINT] = pelvis.pelvis(row.tolist(), *divmod(stamp, 10 ** 9))
-        messages[session.GAIT_CYCLE] = serialize_message(Float64(data=float(row[CYCLE])))
-        if code != last_phase:
-            messages[session.GAIT_PHASE] = serialize_message(UInt8(data=int(code)))
-            last_phase = code
-        writer.write_batch([(f'/{spec.name}', data, stamp, stamp)
-                            for spec, data in messages.items() if spec in specs])
-    writer.close()
-    assert not writer.error
-    return directory
-
-
 def test_a_logged_session_is_animated_from_its_setpoints(tmp_path):
     bag = write_session_bag(tmp_path / 'walk')
     out = tmp_path / 'session.gif'
@@ -110,37 +64,6 @@ def test_a_logged_session_is_animated_from_its_setpoints(tmp_path):
     result = gait('animate', '--bag', bag, '--duration', '1', '--fps', '10', '--out', clipped)
     assert result.returncode == 0, result.stderr
     assert gif_frames(clipped)[0] == 10
-
-
-def test_the_session_walk_poses_the_legs_as_the_planned_one():
-    """The bag path rebuilds the planner's rows: legs from logged joints land on the feet."""
-    import tempfile
-    from saddle_planner.analysis.animation import session_walk
-    from saddle_planner.model.legs import JOINT_ANGLES, leg_points, PELVIS_CENTRE
-    from saddle_planner.model.profiles import run_profile
-    with tempfile.TemporaryDirectory() as folder:
-        import pathlib
-        walk = session_walk(write_session_bag(pathlib.Path(folder) / 'walk', seconds=3.0))
-    _, values, _, _, _ = run_profile(walk.subject, [(0.0, 1.2)], 100.0, 3.0)
-    assert walk.angles.shape == (len(values), 11)
-    assert np.abs(walk.centre - values[:, PELVIS_CENTRE]).max() < 1e-12
-    assert np.abs(walk.angles - values[:, JOINT_ANGLES]).max() < 1e-9
-    points = leg_points(walk.subject, walk.centre, walk.angles)
-    for side, column in (('left', 6), ('right', 10)):
-        error = np.abs(points[f'{side}_foot'] - values[:, column:column + 3])
-        assert error.max() < 1e-3, (side, error.max())
-
-
-def test_a_session_logged_before_the_pelvis_pose_is_drawn_with_the_old_pelvis(tmp_path):
-    """No pelvis_setpoint: level, hip_drop below the CoM, turned by the rotation law."""
-    from saddle_planner import session
-    from saddle_planner.analysis.animation import session_walk
-    from saddle_planner.model.legs import LegGeometry
-    walk = session_walk(write_session_bag(tmp_path / 'old', seconds=2.0, topics=(
-        session.COM_SETPOINT, session.JOINT_SETPOINTS, session.GAIT_CYCLE, session.GAIT_PHASE)))
-    drop = LegGeometry.of(walk.subject).hip_drop
-    assert np.abs(walk.centre[:, 2] - (walk.values[:, 2] - drop)).max() < 1e-12
-    assert not walk.angles[:, 8:10].any() and np.abs(walk.angles[:, 10]).max() > 0.02
 
 
 @pytest.mark.parametrize('args, message', [

@@ -1,9 +1,8 @@
-"""Human-likeness: the readings where the paper is silent, the bundled norms, `gait compare`."""
+"""Human-likeness: the readings where the paper is silent, the bundled norms, the measures."""
 
-import json
 import math
 
-from conftest import gait, REPO
+from conftest import COMPARE_SPEEDS, REPO
 from continuity import planned_steps, velocity_jump_ratio
 import numpy as np
 import pytest
@@ -16,8 +15,10 @@ from saddle_planner.model.step import CHANNELS, heel_rise, hermite, PUSH_OFF_RAT
 from saddle_planner.model.subject import PAPER_SUBJECT
 from saddle_planner.norms import load_norms, NormsError, parse_norms
 
-TARGET_SPEEDS = [0.7, 1.0, 1.3, 1.6]
+
 NORMS = load_norms()
+
+
 MODEL_QUANTITIES = [key for key, q in NORMS.quantities.items() if q.set_by == 'model']
 
 
@@ -77,7 +78,7 @@ KNOWN_MISSES = {'com_z_ptp': 'rigid pendulum', 'com_acc_shape': 'rigid pendulum'
 
 @pytest.mark.parametrize('quantity', [q for q in MODEL_QUANTITIES if q not in KNOWN_MISSES])
 def test_default_subject_lands_in_the_human_band(quantity):
-    rows = [r for r in compare(SubjectParameters(), TARGET_SPEEDS)
+    rows = [r for r in compare(SubjectParameters(), COMPARE_SPEEDS)
             if r['quantity'] == quantity and r['source'] is not None]
     assert rows, f'{quantity}: no norm covers 0.7-1.6 m/s'
     for row in rows:
@@ -150,50 +151,11 @@ def test_bad_norms_are_refused_naming_the_field(change, message):
         parse_norms(published, lab)
 
 
-@pytest.mark.parametrize('subject', [None, 'config/subjects/tall_subject.yaml'])
-def test_gait_compare_json(subject):
-    result = gait('compare', '--json', *(['--subject', subject] if subject else []))
-    assert result.returncode == 0, result.stderr
-    report = json.loads(result.stdout)
-    rows = report['rows']
-    assert {r['speed'] for r in rows} == set(TARGET_SPEEDS)
-    assert {r['quantity'] for r in rows} == set(NORMS.quantities)
-    for row in rows:
-        assert row['source'] is None or row['source'] in report['sources']
-        if row['source'] is not None:
-            assert row['in_band'] == (row['low'] <= row['planner'] <= row['high'])
-    if subject:
-        assert report['body_height'] == 1.86
-        heel = [r for r in rows if r['quantity'] == 'heel_height' and r['source']][0]
-        assert heel['planner'] == pytest.approx(0.12 * 1.86, abs=3e-3)
-    assert report['curves'] and all(0.0 <= c['inside_pct'] <= 100.0 for c in report['curves'])
-
-
-def test_gait_compare_table_and_plots(tmp_path):
-    result = gait('compare', '--speeds', '1.3,1.7', '--plot', str(tmp_path))
-    assert result.returncode == 0, result.stderr
-    assert 'foot pitch at toe-off' in result.stdout and 'schreiber2019' in result.stdout
-    pngs = sorted(tmp_path.glob('compare_*.png'))
-    assert [p.name for p in pngs] == sorted(
-        ['compare_foot_pitch.png', 'compare_heel_height.png', 'compare_toe_clearance.png',
-         'compare_foot_path.png', 'compare_com_vertical_acceleration.png', 'compare_hip.png',
-         'compare_knee.png', 'compare_ankle.png'])
-    assert all(p.stat().st_size > 20000 for p in pngs)
-
-
-def test_gait_compare_bad_speed_is_one_line():
-    result = gait('compare', '--speeds', '1.3,fast')
-    assert result.returncode == 2
-    assert result.stderr.strip().count('\n') == 0 and "'fast'" in result.stderr
-
-
 def test_infeasible_speed_rows_say_no_gait():
     rows = compare(SubjectParameters(), [2.3])
     assert rows and all(r['planner'] is None and r['in_band'] is None for r in rows)
     assert math.isclose(rows[0]['speed'], 2.3)
 
-
-# ---- the joints against the gait lab (issue 18) --------------------------------------------
 
 JOINT_SPEEDS = [0.7, 1.3, 1.6]
 

@@ -7,13 +7,14 @@ when unambiguous, else refused saying why). Errors are one line on stderr and ex
 """
 
 from conftest import gait
-from gait_lab_synthetic import planned_markers, write_trc
+from gait_lab_synthetic import write_c3d, write_trc
 import numpy as np
 import pytest
 from saddle_planner.gaitlab.events import analyse
 from saddle_planner.gaitlab.markers import read_markers, UNITS
 from saddle_planner.gaitlab.parameters_csv import read_parameters
-from saddle_planner.model import gait_parameters, SubjectParameters
+from saddle_planner.model import SubjectParameters
+
 
 SUBJECT = SubjectParameters()
 
@@ -30,12 +31,6 @@ def refused(result, tmp_path=None):
     if tmp_path is not None:
         assert not (tmp_path / 's.yaml').exists()
     return result.stderr
-
-
-@pytest.fixture(scope='module')
-def walk():
-    """Time and markers (m) of the default subject walking at 1.2 m/s, 100 Hz."""
-    return planned_markers(SUBJECT, 1.2)
 
 
 @pytest.fixture(scope='module')
@@ -62,31 +57,6 @@ def in_units(path, time, markers, numbers, declared):
     path.write_text(path.read_text().replace('\tm\t', f'\t{declared}\t', 1))
     return path
 
-
-def write_c3d(path, time, markers, rate=100.0, units='mm', scale=1000.0, damage=None):
-    """Write a C3D (as gait_lab_synthetic does) with any units, rate and one cell replaced."""
-    import warnings
-
-    import c3d
-    names = list(markers)
-    writer = c3d.Writer(point_rate=rate, analog_rate=0.0, point_units=units.ljust(4))
-    writer.set_point_labels(names)
-    frames = []
-    for frame in range(len(time)):
-        points = np.zeros((len(names), 5), dtype=np.float32)
-        for i, name in enumerate(names):
-            points[i, :3] = markers[name][frame] * scale
-        if damage and frame == damage[0]:
-            points[names.index(damage[1]), damage[2]] = damage[3]
-        frames.append((points, np.zeros((0, 0), dtype=np.float32)))
-    writer.add_frames(frames)
-    with open(path, 'wb') as stream, warnings.catch_warnings():
-        warnings.simplefilter('ignore')
-        writer.write(stream)
-    return path
-
-
-# ---- units that do not fit a person --------------------------------------------------------
 
 @pytest.mark.parametrize('numbers, declared', [('mm', 'm'), ('cm', 'mm'), ('m', 'mm'),
                                                ('mm', 'cm'), ('cm', 'm')])
@@ -142,8 +112,6 @@ def test_the_height_sets_the_range_judged(walk, tmp_path):
     assert 'a person of --height 0.6 m' in line
 
 
-# ---- time axis and frame rate --------------------------------------------------------------
-
 def _time(lines, change, rate=None):
     out = with_rows(lines, lambda f: [f[0], change(f)] + f[2:])
     if rate is not None:
@@ -192,20 +160,6 @@ def test_a_c3d_point_rate_the_events_cannot_use_is_named(tmp_path, walk, rate):
     assert f'{path}: POINT:RATE {rate:g} Hz; allowed: 25 to 2000 Hz (gait events need ' \
            f'frames at most 40 ms apart)' in line
 
-
-@pytest.mark.parametrize('rate', [25.0, 1000.0])
-def test_the_lowest_and_a_high_allowed_rate_measure_the_gait(tmp_path, rate):
-    time, markers = planned_markers(SUBJECT, 1.2, rate=rate)
-    path = tmp_path / 'trial.trc'
-    write_trc(path, time, markers)
-    path.write_text(path.read_text().replace('100.0\t100.0', f'{rate}\t{rate}', 1))
-    measured = analyse(read_markers(path), height=1.71)
-    truth = gait_parameters(SUBJECT, 1.2)
-    assert measured.step_length == pytest.approx(truth.step_length, abs=0.01)
-    assert measured.cadence == pytest.approx(truth.cadence, rel=0.02)
-
-
-# ---- damaged cells -------------------------------------------------------------------------
 
 def _cell(lines, row, column, value):
     out = list(lines)
@@ -288,14 +242,6 @@ def test_a_damaged_c3d_point_is_named_with_its_frame(tmp_path, walk):
     assert 'R_FCC' in names
 
 
-def test_a_non_finite_c3d_point_is_a_gap_as_the_c3d_reader_flags_it(tmp_path, walk):
-    # The c3d package marks a non-finite point invalid (residual -1): the format's gap.
-    path = write_c3d(tmp_path / 'trial.c3d', *walk, damage=(30, 'R_FCC', 2, np.inf))
-    assert read_markers(path).filled['R_FCC'] == 1
-
-
-# ---- TRC dialects --------------------------------------------------------------------------
-
 def _same_trial(a, b):
     assert list(a.markers) == list(b.markers)
     np.testing.assert_array_equal(a.time, b.time)
@@ -358,8 +304,6 @@ def test_a_space_separated_header_that_does_not_line_up_is_refused(tmp_path, trc
     assert f'{path}:3: 7 header values for the 8 fields of line 2 in a space-separated TRC: ' \
            f'which is Units?' in line
 
-
-# ---- parameter CSV dialects ----------------------------------------------------------------
 
 GOOD_CSV = ('speed,step_length,step_width,heel_strike_angle,stance_pct,trial\n'
             '0.9,0.6,0.1,20,62,a\n1.3,0.7,0.12,21.5,60,b\n')

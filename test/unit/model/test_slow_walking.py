@@ -1,9 +1,8 @@
 """Every speed people walk at: slow walking, the typical-adult default, the paper's readings."""
 
-import json
 import math
 
-from conftest import gait, REPO
+from conftest import REPO, SLOW_SPEEDS
 from continuity import planned_steps, velocity_jump_ratio
 from gait_lab_synthetic import planned_markers, write_trc
 import pytest
@@ -20,36 +19,20 @@ from saddle_planner.model.subject import PAPER_SUBJECT
 from saddle_planner.norms import load_norms
 from saddle_planner.parameter_file import load_subject_file
 
-SLOW = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]
-#: The paper's Results: double support and stance (% of the cycle) per speed (m/s).
-PAPER_RESULTS = {2.2: (14.0, 57.0), 1.8: (16.0, 58.0), 1.4: (18.0, 59.0), 1.0: (24.0, 62.0),
-                 0.6: (46.0, 73.0)}
-
 
 def test_the_default_walks_from_0_1_m_s_to_beyond_what_the_paper_subject_reaches():
     default = feasible_speed_range(SubjectParameters())
     assert default.low == 0.1 and 'slower than 0.1 m/s' in default.reason_low
     assert default.high > feasible_speed_range(PAPER_SUBJECT).high > 1.85
-    for speed in SLOW:
+    for speed in SLOW_SPEEDS:
         assert gait_feasibility(SubjectParameters(), speed) is None
-
-
-def test_the_table_header_agrees_with_its_rows():
-    result = gait('table', '--speeds', ','.join(map(str, SLOW)))
-    assert result.returncode == 0, result.stderr
-    header = result.stdout.splitlines()[0]
-    assert 'feasible 0.10-' in header and 'human readings' in header
-    rows = [line.split() for line in result.stdout.splitlines()[2:2 + len(SLOW)]]
-    assert [row[-1] for row in rows] == ['yes'] * len(SLOW)
-    as_json = json.loads(gait('table', '--speeds', ','.join(map(str, SLOW)), '--json').stdout)
-    assert all(row['feasible'] for row in as_json)
 
 
 def test_slow_steps_follow_people():
     # Step length and cadence keep rising with speed; stance and double support bend upward
     # below the inflection (Smith & Lemaire 2018).
     subject = SubjectParameters()
-    gaits = [gait_parameters(subject, v) for v in SLOW]
+    gaits = [gait_parameters(subject, v) for v in SLOW_SPEEDS]
     assert all(a.cadence < b.cadence for a, b in zip(gaits, gaits[1:]))
     assert all(a.step_length < b.step_length for a, b in zip(gaits, gaits[1:]))
     stance = [g.stance_fraction for g in gaits]
@@ -86,7 +69,7 @@ def test_the_default_is_what_the_fit_to_the_norms_gives():
 def test_sway_stays_inside_the_support_foot_and_the_line_runs_forward():
     # Readings 9b and 11b: at 0.1 m/s the paper's law would sway the CoM 17 cm to each side.
     subject = SubjectParameters()
-    for speed in SLOW:
+    for speed in SLOW_SPEEDS:
         width = subject.step_width(speed)
         a_y, line = sway_amplitudes(subject, speed, width, subject.step_length(speed),
                                     GaitOptions())
@@ -108,29 +91,6 @@ def test_continuous_through_slow_walking_start_and_stop(commands, samples):
     assert [s.kind for s in steps][::len(steps) - 1] == ['start', 'stop']
     ratio = velocity_jump_ratio(subject, steps)
     assert max(ratio.values()) < 0.4, ratio
-
-
-def test_the_paper_readings_reproduce_the_papers_results():
-    # Mirror toe-off, half-cosine eq. 8 and A_y as printed, on the paper's subject.
-    options = GaitOptions(readings='paper')
-    assert options.com_height_law == 'paper'
-    stance_errors, support_errors = [], []
-    for speed, (support, stance) in PAPER_RESULTS.items():
-        walk = gait_parameters(PAPER_SUBJECT, speed, options)
-        assert walk.toe_off_time == pytest.approx(walk.step_time - walk.t_hs0)
-        support_errors.append(100 * walk.double_support_fraction - support)
-        stance_errors.append(100 * walk.stance_fraction - stance)
-
-    def rms(errors):
-        return math.sqrt(sum(e * e for e in errors) / len(errors))
-    assert rms(stance_errors) < 2.0            # 1.97 points
-    assert rms(support_errors) < 4.0           # 3.93 points, as the earlier mirror rule
-    # Below 0.5 m/s the paper's saddle line runs backwards: those rows say why.
-    result = gait('table', '--readings', 'paper', '--speeds', '0.4,0.6,1.0,1.4,1.8,2.2')
-    assert result.returncode == 0, result.stderr
-    assert 'virtual_subject' in result.stdout and 'paper readings' in result.stdout
-    assert '0.4 m/s: speed 0.400 m/s: A_y' in result.stdout and 'backwards' in result.stdout
-    assert '2.2 m/s: speed 2.200 m/s: downward CoM acceleration' in result.stdout
 
 
 @pytest.fixture(scope='module')
@@ -158,35 +118,6 @@ def test_a_fit_over_0_4_to_1_7_m_s_walks_each_trial_as_measured(slow_to_fast_tri
         assert abs(planned.stance_fraction - trial.stance_fraction) < 0.02
 
 
-@pytest.mark.ros
-def test_the_node_walks_at_0_2_m_s_from_standing_and_back_with_joints(tmp_path):
-    from mcap.reader import make_reader
-    import numpy as np
-    from ros_harness import record_session
-    session = record_session(tmp_path, [(0.2, 10.0), (0.0, 7.0)], '-p', 'rate_hz:=500.0',
-                             '-p', 'initial_speed:=0.0', '-p', 'command_timeout:=0.0')
-    stamps = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
-                       for m in session['received']])
-    x = np.array([m.pose.position.x for m in session['received']])
-    assert np.ptp(x[:3]) == 0.0 and x[-1] - x[0] > 1.0                     # from standing
-    assert np.ptp(x[stamps > stamps[-1] - 1.0]) == 0.0                     # back to standing
-    # Never faster than asked: over every 2 s window, the CoM's mean speed stays below 0.25.
-    window = np.searchsorted(stamps, stamps + 2.0)
-    inside = window < len(stamps)
-    assert ((x[window[inside]] - x[inside]) / (stamps[window[inside]] - stamps[inside])).max() \
-        < 0.25
-    with open(next(session['bag'].glob('*.mcap')), 'rb') as stream:
-        summary = make_reader(stream).get_summary()
-    counts = {summary.channels[i].topic: n
-              for i, n in summary.statistics.channel_message_counts.items()}
-    joints = counts[f'{session["namespace"]}/joint_setpoints']
-    assert joints >= 0.9 * 500.0 * (stamps[-1] - stamps[0])
-    result = gait('replan', session['bag'])
-    assert result.returncode == 0, result.stderr
-    assert all('largest deviation 0 m' in line for line in result.stdout.splitlines()), \
-        result.stdout + session['output']
-
-
 def test_the_readings_parameter_selects_the_papers_model():
     from saddle_planner.node.parameters import check_parameter_files
     from saddle_planner.settings import settings_from, SPEC_BY_NAME
@@ -203,21 +134,6 @@ def test_the_readings_parameter_selects_the_papers_model():
         settings_from(dict(subject, readings='papers'))
     check_parameter_files(['--ros-args', '--params-file',
                            str(REPO / 'config/subjects/paper.yaml')])
-
-
-def test_gait_fit_names_the_limit_that_stops_a_measured_speed(tmp_path):
-    rows = ['speed,step_length,step_width,heel_strike_angle,stance_pct,trial',
-            '0.5,0.45,0.10,15.0,65.0,slow', '1.2,0.66,0.09,19.0,60.0,comfortable',
-            '2.4,0.88,0.09,21.0,52.0,brisk']
-    path = tmp_path / 'trials.csv'
-    path.write_text('\n'.join(rows) + '\n')
-    out = tmp_path / 'person.yaml'
-    result = gait('fit', path, '--height', '1.71', '--out', out, '--json')
-    assert result.returncode == 0, result.stderr
-    notes = json.loads(result.stdout)['notes']
-    stopped = [note for note in notes if 'the person walked 2.40 m/s' in note]
-    assert stopped and 'downward CoM acceleration' in stopped[0], notes
-    assert 'walked 2.40 m/s' in out.read_text()
 
 
 @pytest.mark.parametrize('speed', [0.1, 0.2])

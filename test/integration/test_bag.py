@@ -1,4 +1,8 @@
-"""Session logs and bags: real node sessions, rosbag2's own fixture bags, three readers."""
+"""
+Session logs and bags: real node sessions, rosbag2's own fixture bags, three readers.
+
+Also the session bag's files on a full disk (a tmpfs mounted for the test).
+"""
 
 import json
 import os
@@ -18,6 +22,9 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from ros_harness import ensure_rclpy, PlannerProcess, Probe, record_session, unique_namespace
 from rosbags.highlevel import AnyReader
+from saddle_planner.bag.reader import Bag
+from saddle_planner.bag.topics import Topic
+from saddle_planner.bag.writer_process import BagFiles
 from std_msgs.msg import String
 import yaml
 
@@ -394,24 +401,14 @@ def replay_count(bag, namespace, topic):
     return len(store)
 
 
-def small_disk(tmp_path):
-    """Mount a 256 KiB tmpfs; None where mounting is not allowed."""
-    mount = tmp_path / 'small'
-    mount.mkdir()
-    result = subprocess.run(['mount', '-t', 'tmpfs', '-o', 'size=256k', 'tmpfs', str(mount)],
-                            capture_output=True)
-    return mount if result.returncode == 0 else None
-
-
-def test_full_disk_leaves_setpoints_flowing(tmp_path):
+def test_full_disk_leaves_setpoints_flowing(tmp_path, small_disk):
     from diagnostic_msgs.msg import DiagnosticArray
     ensure_rclpy()
     namespace = unique_namespace()
     probe = Probe(namespace)
     received = probe.subscribe('com_setpoint', PoseStamped)
     diagnostics = probe.subscribe('/diagnostics', DiagnosticArray)
-    mount = small_disk(tmp_path)
-    limit = None
+    mount, limit = small_disk, None
     if mount is None:              # no mount here: a file-size limit on the node instead
         mount, limit = tmp_path, 300_000
 
@@ -438,8 +435,24 @@ def test_full_disk_leaves_setpoints_flowing(tmp_path):
     finally:
         process.stop()
         probe.close()
-        if limit is None:
-            subprocess.run(['umount', str(mount)], capture_output=True)
+
+
+def test_on_a_full_disk_written_is_what_is_on_disk_and_the_rest_is_dropped(small_disk):
+    if small_disk is None:
+        pytest.skip('mounting a tmpfs is not allowed here')
+    writer = BagFiles(small_disk / 'bag', [Topic('/x', 'std_msgs/msg/Float64')])
+    sent = 0
+    while writer.error is None and sent < 40_000:    # incompressible: 256 KiB fills fast
+        writer.write_batch([('/x', os.urandom(200), sent + i, sent + i) for i in range(50)])
+        writer.flush()                              # as the writer process every flush_period
+        sent += 50
+    writer.write_batch([('/x', b'late', sent, sent)])
+    sent += 1
+    writer.close()
+    assert writer.error and 'No space left on device' in writer.error, writer.error
+    assert writer.written + writer.dropped == sent and writer.dropped > 0
+    bag = Bag(str(small_disk / 'bag'))                 # torn: the footer never fitted
+    assert not bag.damage and bag.message_count == writer.written > 0
 
 
 def test_unwritable_log_directory_fails_configure(tmp_path):

@@ -1,9 +1,7 @@
 """The batch MCAP writer (bag/mcap_file.py) and the session bag's files (bag/writer_process.py)."""
 
 import io
-import os
 import random
-import subprocess
 
 from mcap.data_stream import ReadDataStream
 from mcap.reader import make_reader, NonSeekingReader
@@ -18,6 +16,7 @@ from saddle_planner.bag.topics import Topic
 from saddle_planner.bag.writer_process import BagFiles
 from std_msgs.msg import Float64
 import yaml
+
 
 TOPICS = ('/com', '/joints', '/raw')
 
@@ -232,31 +231,3 @@ def test_a_fault_in_a_batch_counts_every_message_not_on_disk(tmp_path):
     writer.write_batch([('/x', data, 4_000, 4_000)])
     assert writer.dropped == 4
     writer.close()
-
-
-@pytest.fixture
-def small_disk(tmp_path):
-    """Mount a 128 KiB tmpfs (skipped where this user may not mount)."""
-    mount = tmp_path / 'small'
-    mount.mkdir()
-    if subprocess.run(['mount', '-t', 'tmpfs', '-o', 'size=128k', 'tmpfs', str(mount)],
-                      capture_output=True).returncode != 0:
-        pytest.skip('mounting a tmpfs is not allowed here')
-    yield mount
-    subprocess.run(['umount', str(mount)], capture_output=True)
-
-
-def test_on_a_full_disk_written_is_what_is_on_disk_and_the_rest_is_dropped(small_disk):
-    writer = BagFiles(small_disk / 'bag', [float_topic('/x')])
-    sent = 0
-    while writer.error is None and sent < 40_000:    # incompressible: 128 KiB fills fast
-        writer.write_batch([('/x', os.urandom(200), sent + i, sent + i) for i in range(50)])
-        writer.flush()                              # as the writer process every flush_period
-        sent += 50
-    writer.write_batch([('/x', b'late', sent, sent)])
-    sent += 1
-    writer.close()
-    assert writer.error and 'No space left on device' in writer.error, writer.error
-    assert writer.written + writer.dropped == sent and writer.dropped > 0
-    bag = Bag(str(small_disk / 'bag'))                 # torn: the footer never fitted
-    assert not bag.damage and bag.message_count == writer.written > 0

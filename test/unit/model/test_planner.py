@@ -252,6 +252,24 @@ def test_speed_limits_outside_the_feasible_range_are_noted(subject):
     assert len(planner.limit_notes) == 2 and 'raised' in planner.limit_notes[0]
 
 
+def test_speed_limits_are_checked_together_against_the_feasible_range(subject):
+    planner = StepPlanner(subject)
+    low, high = planner.feasible.low, planner.feasible.high
+    assert (planner.min_speed, planner.max_speed, planner.limit_notes) == (low, high, [])
+    for options, message in ((PlannerOptions(min_speed=0.03, max_speed=0.05), 'max_speed: 0.05'),
+                             (PlannerOptions(min_speed=2.3), 'min_speed: 2.3'),
+                             (PlannerOptions(min_speed=1.2, max_speed=1.0), 'above max_speed')):
+        with pytest.raises(ValueError, match=message):
+            StepPlanner(subject, options)
+    clamped = StepPlanner(subject, PlannerOptions(min_speed=0.05, max_speed=2.4))
+    assert (clamped.min_speed, clamped.max_speed) == (low, high)
+    assert len(clamped.limit_notes) == 2 and 'raised' in clamped.limit_notes[0]
+    assert str(round(high, 3)) in clamped.limit_notes[1]
+    with pytest.raises(ValueError, match='below the feasible minimum'):
+        planner.set_limits(None, 0.05)
+    assert planner.max_speed == high            # a refused change leaves the limits as they were
+
+
 def test_bad_planner_options_name_the_option():
     with pytest.raises(ValueError, match=r'max_speed_change_per_step: 0\.0'):
         PlannerOptions(max_speed_change_per_step=0.0)

@@ -5,13 +5,13 @@ import subprocess
 import sys
 import time
 
-from conftest import python_env
+from conftest import DEFAULT_SUBJECT, python_env
 from geometry_msgs.msg import PoseStamped, Twist
 from lifecycle_msgs.msg import State, Transition
-from lifecycle_msgs.srv import ChangeState, GetState
 import numpy as np
 import pytest
-from ros_harness import LATCHED, PlannerProcess, set_parameter
+from ros_harness import (change_state, LATCHED, lifecycle_state, PlannerProcess,
+                         set_parameter)
 from saddle_planner.model import SubjectParameters
 from std_msgs.msg import Float64, UInt8
 from std_srvs.srv import Trigger
@@ -240,17 +240,6 @@ def test_bad_commands_do_not_interrupt_setpoints(probe, start):
     assert 'rejected' in process.output()
 
 
-def change_state(probe, transition):
-    request = ChangeState.Request()
-    request.transition.id = transition
-    return probe.call(ChangeState, 'saddle_planner/change_state', request).success
-
-
-def get_state(probe):
-    return probe.call(GetState, 'saddle_planner/get_state', GetState.Request(),
-                      idempotent=True).current_state.id
-
-
 def settles(probe, messages, quiet=0.3, timeout=5.0):
     """Spin until `messages` stops growing for `quiet` s; False if it still grows at timeout."""
     deadline = time.monotonic() + timeout
@@ -267,11 +256,11 @@ def test_lifecycle_transitions(probe, start):
     start('-p', 'autostart:=false', '-p', 'initial_speed:=1.0')
     assert probe.spin_until(lambda: probe.node.count_publishers(
         probe.topic('com_setpoint')) == 0, 5.0)
-    assert get_state(probe) == State.PRIMARY_STATE_UNCONFIGURED
+    assert lifecycle_state(probe).id == State.PRIMARY_STATE_UNCONFIGURED
     probe.spin_for(0.5)
     assert not topics['com_setpoint']
     assert change_state(probe, Transition.TRANSITION_CONFIGURE)
-    assert get_state(probe) == State.PRIMARY_STATE_INACTIVE
+    assert lifecycle_state(probe).id == State.PRIMARY_STATE_INACTIVE
     probe.spin_for(0.5)
     assert not topics['com_setpoint']                       # inactive: nothing published
     assert change_state(probe, Transition.TRANSITION_ACTIVATE)
@@ -279,7 +268,7 @@ def test_lifecycle_transitions(probe, start):
     probe.spin_for(1.5)                                     # walking
     assert walking(topics)
     assert change_state(probe, Transition.TRANSITION_DEACTIVATE)   # walks to standing first
-    assert get_state(probe) == State.PRIMARY_STATE_INACTIVE
+    assert lifecycle_state(probe).id == State.PRIMARY_STATE_INACTIVE
     assert settles(probe, topics['com_setpoint'])           # the last ones in flight arrive
     last = topics['com_setpoint'][-1][1]
     count = len(topics['com_setpoint'])
@@ -289,10 +278,10 @@ def test_lifecycle_transitions(probe, start):
     final = topics['com_setpoint'][-3:]                     # the standing ticks
     assert np.ptp(xs(final)) < 1e-9 and last.pose.position.z > 0.9
     assert change_state(probe, Transition.TRANSITION_CLEANUP)
-    assert get_state(probe) == State.PRIMARY_STATE_UNCONFIGURED
+    assert lifecycle_state(probe).id == State.PRIMARY_STATE_UNCONFIGURED
     assert change_state(probe, Transition.TRANSITION_CONFIGURE)
     assert change_state(probe, Transition.TRANSITION_INACTIVE_SHUTDOWN)
-    assert get_state(probe) == State.PRIMARY_STATE_FINALIZED
+    assert lifecycle_state(probe).id == State.PRIMARY_STATE_FINALIZED
 
 
 def test_parameters_at_run_time(probe, start):
@@ -330,9 +319,8 @@ def subject_file(tmp_path, text):
 
 GOOD = (
     'saddle_planner:\n  ros__parameters:\n    rate_hz: 250.0\n    subject:\n'
-    + ''.join(f'      {line.strip()}\n' for line in open(
-        __file__.replace('test/test_node.py', 'config/subjects/default.yaml'))
-        .read().split('subject:\n', 1)[1].splitlines()))
+    + ''.join(f'      {line.strip()}\n' for line in DEFAULT_SUBJECT.read_text()
+              .split('subject:\n', 1)[1].splitlines()))
 
 
 @pytest.mark.parametrize('mangle, message', [

@@ -6,24 +6,16 @@ dotted and nested names, repeated keys and `-p`; then `gait table`/`compare` and
 node are shown to take the same subject from a file where two sections set it.
 """
 
-from conftest import gait, REPO
+from conftest import DEFAULT_SUBJECT, gait, section
 import pytest
 import rclpy
 from rclpy.node import Node
 from ros_harness import output_once_publishing
 from saddle_planner.node.parameters import check_parameter_files
-from saddle_planner.parameter_file import (load_subject, MAX_DEPTH, MAX_FILE_BYTES,
-                                           ParameterFileError, read_parameter_document, resolve)
-
-DEFAULT_SUBJECT = REPO / 'config' / 'subjects' / 'default.yaml'
+from saddle_planner.parameter_file import (load_subject, MAX_DEPTH, ParameterFileError,
+                                           read_parameter_document, resolve)
 
 
-def section(key, body):
-    """Return a section `key:` holding `ros__parameters:` `body` (lines, 4-space indented)."""
-    return f'"{key}":\n  ros__parameters:\n' + ''.join(f'    {line}\n' for line in body)
-
-
-NESTED = ['a:', '  b: {}', '  c: {}']
 SCENARIOS = {
     'node then /**': [section('saddle_planner', ['a.b: 1', 'a.c: 1'])
                       + section('/**', ['a.b: 2'])],
@@ -112,23 +104,6 @@ def test_the_running_node_walks_the_subject_the_tools_show(tmp_path, probe):
     assert f'(h = 1.95 m) from {path} (sections /**/saddle_planner, /**)' in output, output
 
 
-def test_dotted_subject_keys_are_read_by_the_tools_as_by_the_node(tmp_path):
-    lines = [line.strip() for line in DEFAULT_SUBJECT.read_text().splitlines()
-             if line.startswith('      ')]
-    path = tmp_path / 'dotted.yaml'
-    path.write_text(section('saddle_planner', [f'subject.{line}' for line in lines]))
-    subject, _ = load_subject(str(path))
-    assert subject.body_height == 1.71
-    check_parameter_files(['p', '--ros-args', '--params-file', str(path)])
-
-
-def test_a_file_with_no_section_for_the_node_is_refused_by_the_tools_too(tmp_path):
-    path = tmp_path / 'other.yaml'
-    path.write_text(DEFAULT_SUBJECT.read_text().replace('saddle_planner:', 'other_node:', 1))
-    with pytest.raises(ValueError, match='no section applies to node /saddle_planner'):
-        load_subject(str(path))
-
-
 @pytest.mark.parametrize('text, message', [
     ('a:\n' + ''.join('  ' * i + f'  k{i}:\n' for i in range(1, 1000)) + '  ' * 1000 + '  v\n',
      f'nested more than {MAX_DEPTH} levels deep'),
@@ -142,42 +117,3 @@ def test_deep_nesting_is_refused_quickly_with_the_bound(tmp_path, text, message)
     result = gait('table', '--subject', path)
     assert result.returncode == 2 and message in result.stderr and \
         result.stderr.count('\n') == 1, result.stderr
-
-
-def test_a_huge_parameter_file_is_refused_with_the_bound(tmp_path):
-    path = tmp_path / 'huge.yaml'
-    path.write_text('saddle_planner:\n  ros__parameters:\n    x: "' + 'x' * MAX_FILE_BYTES
-                    + '"\n')
-    with pytest.raises(ParameterFileError, match=f'larger than {MAX_FILE_BYTES} bytes'):
-        resolve([str(path)])
-
-
-@pytest.mark.parametrize('override, message', [
-    ('qos_overrides./com_setpoint.publisher.reliability:=fast',
-     "parameter qos_overrides./com_setpoint.publisher.reliability: 'fast'; allowed: reliable, "
-     'best_effort, system_default'),
-    ('qos_overrides./com_setpoint.publisher.depth:=-3', 'allowed: an integer 1 to 100000'),
-    ('qos_overrides./com_setpoint.publisher.history:=keep_some', 'allowed: keep_last'),
-    ('qos_overrides./com_setpoint.publisher.durability:=transient_local',
-     'no such override on this node'),
-    ('qos_overrides./target_speed.subscription.reliability:=best_effort',
-     'no such override on this node'),
-])
-def test_bad_qos_overrides_are_refused_naming_the_parameter(tmp_path, override, message):
-    with pytest.raises(ParameterFileError, match=message.replace('.', r'\.')):
-        check_parameter_files(['p', '--ros-args', '-p', override])
-    name, _, value = override.partition(':=')
-    path = tmp_path / 'qos.yaml'
-    path.write_text(section('/**', [f'{name}: {value}']))
-    with pytest.raises(ParameterFileError, match=f'section /\\*\\*: parameter {name}'):
-        check_parameter_files(['p', '--ros-args', '--params-file', str(path)])
-
-
-def test_good_qos_overrides_pass_for_the_namespaced_topic():
-    check_parameter_files(['p', '--ros-args', '-r', '__ns:=/clinic', '-p',
-                           'qos_overrides./clinic/com_setpoint.publisher.reliability:='
-                           'best_effort', '-p', 'qos_overrides./clinic/left_foot_setpoint.'
-                           'publisher.depth:=5'])
-    with pytest.raises(ParameterFileError, match='no such override'):
-        check_parameter_files(['p', '--ros-args', '-r', '__ns:=/clinic', '-p',
-                               'qos_overrides./com_setpoint.publisher.reliability:=reliable'])

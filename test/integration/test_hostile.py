@@ -16,27 +16,24 @@ import sys
 import tempfile
 import time
 
-from conftest import python_env, REPO
+from conftest import DEFAULT_SUBJECT, python_env, REPO, TALL_SUBJECT
 from geometry_msgs.msg import PoseStamped
 from lifecycle_msgs.msg import Transition
-from lifecycle_msgs.srv import ChangeState, GetState
 from mcap.writer import CompressionType, Writer
 import pytest
 import rclpy
 from rclpy.node import Node
 from rclpy.serialization import serialize_message
-from ros_harness import output_once_publishing, PlannerProcess, record_session
+from ros_harness import (change_state, lifecycle_state, output_once_publishing, PlannerProcess,
+                         record_session)
 from saddle_planner.bag.reader import Bag
 from saddle_planner.bag.topics import Topic
 from saddle_planner.bag.writer_process import BagWriterProcess
-from saddle_planner.model import PlannerOptions, StepPlanner
 from saddle_planner.node.parameters import check_parameter_files, node_fully_qualified_name
 from saddle_planner.parameter_file import load_subject_file, ParameterFileError, section_applies
 from std_msgs.msg import Float64
 
 pytestmark = pytest.mark.ros
-DEFAULT_SUBJECT = REPO / 'config' / 'subjects' / 'default.yaml'
-TALL_SUBJECT = REPO / 'config' / 'subjects' / 'tall_subject.yaml'
 
 
 def run(module, *args, timeout=120, cwd=None):
@@ -60,12 +57,6 @@ def planner(*ros_args, timeout=30):
 
 
 # ---- lifecycle ------------------------------------------------------------------------------
-def change_state(probe, transition_id):
-    request = ChangeState.Request()
-    request.transition.id = transition_id
-    return probe.call(ChangeState, 'saddle_planner/change_state', request).success
-
-
 def test_invalid_lifecycle_transitions_are_refused_and_setpoints_go_on(tmp_path, probe):
     received = probe.subscribe('com_setpoint', PoseStamped)
     process = PlannerProcess(tmp_path, probe.namespace, '-p', 'log.enabled:=false',
@@ -85,9 +76,7 @@ def test_invalid_lifecycle_transitions_are_refused_and_setpoints_go_on(tmp_path,
         assert change_state(probe, Transition.TRANSITION_DEACTIVATE) is False
         assert change_state(probe, Transition.TRANSITION_INACTIVE_SHUTDOWN) is True
         assert change_state(probe, Transition.TRANSITION_INACTIVE_SHUTDOWN) is False
-        state = probe.call(GetState, 'saddle_planner/get_state', GetState.Request(),
-                           idempotent=True)
-        assert state.current_state.label == 'finalized'
+        assert lifecycle_state(probe).label == 'finalized'
         assert process.process.poll() is None, 'the node died:\n' + process.output()
     finally:
         assert process.stop() == 0, process.output()
@@ -193,24 +182,6 @@ def test_huge_string_parameters_are_refused_shortly(tmp_path):
 
 
 # ---- speed limits ---------------------------------------------------------------------------
-def test_speed_limits_are_checked_together_against_the_feasible_range(subject):
-    planner = StepPlanner(subject)
-    low, high = planner.feasible.low, planner.feasible.high
-    assert (planner.min_speed, planner.max_speed, planner.limit_notes) == (low, high, [])
-    for options, message in ((PlannerOptions(min_speed=0.03, max_speed=0.05), 'max_speed: 0.05'),
-                             (PlannerOptions(min_speed=2.3), 'min_speed: 2.3'),
-                             (PlannerOptions(min_speed=1.2, max_speed=1.0), 'above max_speed')):
-        with pytest.raises(ValueError, match=message):
-            StepPlanner(subject, options)
-    clamped = StepPlanner(subject, PlannerOptions(min_speed=0.05, max_speed=2.4))
-    assert (clamped.min_speed, clamped.max_speed) == (low, high)
-    assert len(clamped.limit_notes) == 2 and 'raised' in clamped.limit_notes[0]
-    assert str(round(high, 3)) in clamped.limit_notes[1]
-    with pytest.raises(ValueError, match='below the feasible minimum'):
-        planner.set_limits(None, 0.05)
-    assert planner.max_speed == high            # a refused change leaves the limits as they were
-
-
 def test_max_speed_below_the_feasible_range_is_refused_at_start():
     line = one_clear_line(planner('-p', 'max_speed:=0.05', '-p', 'log.enabled:=false'))
     assert 'max_speed: 0.05 m/s is below the feasible minimum' in line
