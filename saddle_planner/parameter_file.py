@@ -4,7 +4,7 @@ ROS 2 parameter files resolved exactly as rclpy applies them to a node: the one 
 The node checks its `--params-file`s with it before rclpy sees them and the offline tools
 (`gait table --subject FILE` and the rest) read a subject with it, so that a file with several
 sections gives the node and the tools the same subject. rclpy's rules, measured on this
-machine's rclpy and tested against it (test/test_parameter_file.py):
+machine's rclpy and tested against it (test/integration/test_parameter_file_rclpy.py):
 
 - A section key is a node name or a pattern, absolute (a leading `/` is implied); `*` stands
   for one name token, `**` for any number (none too).

@@ -6,8 +6,8 @@ the gait options' defaults and choices from model.gait. The node declares its pa
 their ROS descriptors from SPECS (node/planner_node.py), checks its parameter files against
 them before rclpy sees them (node/parameters.py), and builds Settings with settings_from, as the
 offline tools do from a session's recorded parameters (analysis/replan.py, animation.py); the
-README's parameter table is parameter_table() (test/test_docs.py). Parameter files are read by
-parameter_file.py.
+README's parameter table is parameter_table() (test/unit/package/test_docs.py). Parameter files
+are read by parameter_file.py.
 
 `python -m saddle_planner.settings README.md` rewrites the README's table from SPECS.
 """

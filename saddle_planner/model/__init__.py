@@ -1,10 +1,10 @@
 """
 The saddle gait model and step planner: plain Python and numpy, no ROS, no files but a profile.
 
-Modules import only the ones before them in LAYERS (test/test_layers.py checks it, function
-bodies included): the input error type, the reference human gait (data), a subject's laws, one
-steady gait per speed, one step between two gaits, steady strides, the legs under them, which
-speeds are feasible, the planner, a speed profile.
+Modules import only the ones before them in LAYERS (test/unit/package/test_layers.py checks it,
+function bodies included): the input error type, the reference human gait (data), a subject's
+laws, one steady gait per speed, one step between two gaits, steady strides, the legs under
+them, which speeds are feasible, the planner, a speed profile.
 """
 
 from .errors import InputError
