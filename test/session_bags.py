@@ -128,6 +128,7 @@ def insert(data, offsets, what=b'\x00'):
     return data
 
 
-# A mutation returns the damaged bytes and the indexes of the chunks it damaged.
+# A mutation (unit/bag/test_bag_damage.py has them all) returns the damaged bytes and the
+# indexes of the chunks it damaged.
 def insert_one_byte(data, chunks):
     return insert(data, [inside(chunks, len(chunks) // 2, 0.5)]), [len(chunks) // 2]

@@ -58,6 +58,8 @@ def in_units(path, time, markers, numbers, declared):
     return path
 
 
+# ---- units that do not fit a person --------------------------------------------------------
+
 @pytest.mark.parametrize('numbers, declared', [('mm', 'm'), ('cm', 'mm'), ('m', 'mm'),
                                                ('mm', 'cm'), ('cm', 'm')])
 def test_a_units_field_the_body_contradicts_names_the_likely_unit(tmp_path, walk, numbers,
@@ -112,6 +114,8 @@ def test_the_height_sets_the_range_judged(walk, tmp_path):
     assert 'a person of --height 0.6 m' in line
 
 
+# ---- time axis and frame rate --------------------------------------------------------------
+
 def _time(lines, change, rate=None):
     out = with_rows(lines, lambda f: [f[0], change(f)] + f[2:])
     if rate is not None:
@@ -160,6 +164,8 @@ def test_a_c3d_point_rate_the_events_cannot_use_is_named(tmp_path, walk, rate):
     assert f'{path}: POINT:RATE {rate:g} Hz; allowed: 25 to 2000 Hz (gait events need ' \
            f'frames at most 40 ms apart)' in line
 
+
+# ---- damaged cells -------------------------------------------------------------------------
 
 def _cell(lines, row, column, value):
     out = list(lines)
@@ -242,6 +248,8 @@ def test_a_damaged_c3d_point_is_named_with_its_frame(tmp_path, walk):
     assert 'R_FCC' in names
 
 
+# ---- TRC dialects --------------------------------------------------------------------------
+
 def _same_trial(a, b):
     assert list(a.markers) == list(b.markers)
     np.testing.assert_array_equal(a.time, b.time)
@@ -304,6 +312,8 @@ def test_a_space_separated_header_that_does_not_line_up_is_refused(tmp_path, trc
     assert f'{path}:3: 7 header values for the 8 fields of line 2 in a space-separated TRC: ' \
            f'which is Units?' in line
 
+
+# ---- parameter CSV dialects ----------------------------------------------------------------
 
 GOOD_CSV = ('speed,step_length,step_width,heel_strike_angle,stance_pct,trial\n'
             '0.9,0.6,0.1,20,62,a\n1.3,0.7,0.12,21.5,60,b\n')

@@ -16,7 +16,7 @@ import sys
 import tempfile
 import time
 
-from conftest import DEFAULT_SUBJECT, python_env, REPO, TALL_SUBJECT
+from conftest import DEFAULT_SUBJECT, gait, python_env, REPO, TALL_SUBJECT
 from geometry_msgs.msg import PoseStamped
 from lifecycle_msgs.msg import Transition
 from mcap.writer import CompressionType, Writer
@@ -37,7 +37,7 @@ pytestmark = pytest.mark.ros
 
 
 def run(module, *args, timeout=120, cwd=None):
-    """Run `python -m module args` to the end; return the CompletedProcess."""
+    """Run `python -m module args` (the node, replay; the command line is `gait`) to the end."""
     return subprocess.run([sys.executable, '-m', module, *map(str, args)], capture_output=True,
                           text=True, env=python_env(), timeout=timeout, cwd=cwd or REPO)
 
@@ -308,21 +308,21 @@ def test_a_damaged_bag_gets_one_line_from_every_tool(tmp_path, session_bag, muta
     if command == 'replay':
         result = run('saddle_planner.node.replay', bag, '--rate', '100')
     elif command == 'replan':
-        result = run('saddle_planner', 'replan', bag)
+        result = gait('replan', bag)
     elif command == 'plot':
-        result = run('saddle_planner', 'plot', '--bag', bag, '--out', tmp_path / 'plots')
+        result = gait('plot', '--bag', bag, '--out', tmp_path / 'plots')
     elif command == 'info':
-        result = run('saddle_planner', 'bag', 'info', bag)
+        result = gait('bag', 'info', bag)
         assert 'Damaged:' in result.stdout
     else:
         out = tmp_path / 'recovered'
-        result = run('saddle_planner', 'bag', 'recover', bag, out)
+        result = gait('bag', 'recover', bag, out)
         assert result.returncode == 0, result.stderr
         assert 'skipped: damaged.mcap: ' in result.stdout
         original, recovered = Bag(str(session_bag)), Bag(str(out))
         assert recovered.damage == [] and not recovered.torn
         assert 0.5 * original.message_count < recovered.message_count < original.message_count
-        again = run('saddle_planner', 'replan', out)       # the salvaged copy is usable
+        again = gait('replan', out)       # the salvaged copy is usable
         assert again.returncode == 0, again.stderr
         return
     line = one_clear_line(result)
@@ -351,7 +351,7 @@ def test_crc_catches_garbage_that_still_decompresses(tmp_path):
     values = [struct.unpack_from('<d', m[2], 4)[0] for m in bag.messages()]
     assert values and all(v == int(v) and 0 <= v < 2000 for v in values)
     assert len(values) < 2000
-    line = one_clear_line(run('saddle_planner', 'replan', path))
+    line = one_clear_line(gait('replan', path))
     assert 'is damaged' in line
 
 
@@ -360,7 +360,7 @@ def test_binary_metadata_yaml_and_missing_schemas_are_handled(tmp_path, session_
     bag.mkdir()
     shutil.copy(session_bag, bag / 'bag_0.mcap')
     (bag / 'metadata.yaml').write_bytes(os.urandom(512) + b'\xff\xfe')
-    info = run('saddle_planner', 'bag', 'info', bag)
+    info = gait('bag', 'info', bag)
     assert info.returncode == 0, info.stderr
     # A channel without a schema and one of a type that is not installed.
     odd = tmp_path / 'odd.mcap'
@@ -378,7 +378,7 @@ def test_binary_metadata_yaml_and_missing_schemas_are_handled(tmp_path, session_
                                    10_000_000 * i)
         writer.finish()
     recovered = tmp_path / 'recovered'
-    result = run('saddle_planner', 'bag', 'recover', odd, recovered)
+    result = gait('bag', 'recover', odd, recovered)
     assert result.returncode == 0, result.stderr
     assert {t.name: t.count for t in Bag(str(recovered)).topics.values()} == {
         '/none': 30, '/alien': 30, '/known': 30}
@@ -399,7 +399,7 @@ def test_plot_of_a_topic_with_the_wrong_type_is_one_line(tmp_path):
         for i in range(10):
             writer.add_message(channel, i, serialize_message(Float64(data=i)), i)
         writer.finish()
-    line = one_clear_line(run('saddle_planner', 'plot', '--bag', path, '--out', tmp_path))
+    line = one_clear_line(gait('plot', '--bag', path, '--out', tmp_path))
     assert "type 'std_msgs/msg/Float64'; expected geometry_msgs/msg/PoseStamped" in line
 
 
@@ -422,7 +422,7 @@ def test_replay_arguments_out_of_range_are_one_line(session_bag, arguments, expe
     ['--speeds'],
 ])
 def test_generate_refuses_runs_it_cannot_hold(tmp_path, arguments):
-    line = one_clear_line(run('saddle_planner', 'generate', *arguments, '--out',
+    line = one_clear_line(gait('generate', *arguments, '--out',
                               tmp_path / 'x.csv'))
     assert 'error' in line
 
@@ -430,6 +430,6 @@ def test_generate_refuses_runs_it_cannot_hold(tmp_path, arguments):
 def test_generate_refuses_a_profile_ending_far_away(tmp_path):
     profile = tmp_path / 'far.csv'
     profile.write_text('t,speed\n0,1.0\n1e9,0\n')
-    line = one_clear_line(run('saddle_planner', 'generate', '--profile', profile, '--out',
+    line = one_clear_line(gait('generate', '--profile', profile, '--out',
                               tmp_path / 'x.csv'))
     assert 'at most 1,000,000' in line

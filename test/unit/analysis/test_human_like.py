@@ -157,6 +157,8 @@ def test_infeasible_speed_rows_say_no_gait():
     assert math.isclose(rows[0]['speed'], 2.3)
 
 
+# ---- the joints against the gait lab (issue 18) --------------------------------------------
+
 JOINT_SPEEDS = [0.7, 1.3, 1.6]
 
 

@@ -28,6 +28,7 @@ def expected_without(undamaged_bag, touched):
                                 if key[1] not in times}), times
 
 
+# Each mutation returns the damaged bytes and the indexes of the chunks it damaged.
 def insert_five_bytes(data, chunks):
     touched = [3, 9, 15, 21, 27]
     return insert(data, [inside(chunks, i, 0.3) for i in touched]), touched

@@ -98,6 +98,8 @@ def test_short_gaps_are_filled_and_counted_long_ones_refused(tmp_path):
         read_markers(path)
 
 
+# ---- the real trials ----------------------------------------------------------------------
+
 # Hand-checked in the TRC files (heel forward speed below 0.8 m/s at strike, 2nd metatarsal
 # above 0.8 m/s at toe-off), and the fixtures README's per-trial values.
 REAL_EVENTS = {'2014004/2014004_C4_02.trc': {

@@ -7,7 +7,6 @@ from saddle_planner.model import PlannedStep, PlannerOptions, Standing, StepPlan
 from saddle_planner.model.planner import HANDOVER_MARGIN, Playhead
 
 
-# ---- the hand-over, pure --------------------------------------------------------------------
 def test_a_command_near_the_boundary_takes_effect_one_step_later(subject):
     planner = walking_planner(subject)
     planner.sample(0.5)

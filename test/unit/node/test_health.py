@@ -4,7 +4,6 @@ import pytest
 from saddle_planner.node import health
 
 
-# ---- health ---------------------------------------------------------------------------------
 def snapshot(t, ticks, **counts):
     return health.Counters(time=t, ticks=ticks, **counts)
 

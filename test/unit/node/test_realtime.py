@@ -6,7 +6,6 @@ import threading
 from saddle_planner.node import realtime
 
 
-# ---- realtime.*, pure -------------------------------------------------------------------------
 def test_cpu_pinning_is_checked_against_the_cpus_this_process_may_use():
     allowed = sorted(os.sched_getaffinity(0))
     assert realtime.check_cpu(-1) is None and realtime.check_cpu(allowed[0]) is None
