@@ -422,14 +422,12 @@ def test_replay_arguments_out_of_range_are_one_line(session_bag, arguments, expe
     ['--speeds'],
 ])
 def test_generate_refuses_runs_it_cannot_hold(tmp_path, arguments):
-    line = one_clear_line(gait('generate', *arguments, '--out',
-                              tmp_path / 'x.csv'))
+    line = one_clear_line(gait('generate', *arguments, '--out', tmp_path / 'x.csv'))
     assert 'error' in line
 
 
 def test_generate_refuses_a_profile_ending_far_away(tmp_path):
     profile = tmp_path / 'far.csv'
     profile.write_text('t,speed\n0,1.0\n1e9,0\n')
-    line = one_clear_line(gait('generate', '--profile', profile, '--out',
-                              tmp_path / 'x.csv'))
+    line = one_clear_line(gait('generate', '--profile', profile, '--out', tmp_path / 'x.csv'))
     assert 'at most 1,000,000' in line
