@@ -3,8 +3,9 @@ The real-time setpoint stream in the real node (issue 10).
 
 The tick never plans, logging runs in a process of its own, the realtime.* parameters are
 applied or refused cleanly (also for an unprivileged child process), and diagnostics judge a
-window. The pure parts are in unit/: model/test_handover.py, node/test_plan_ahead.py,
-node/test_health.py and node/test_realtime.py.
+window. The pure parts are in unit/: model/test_handover.py, node/test_health.py and
+node/test_realtime.py; the planning thread's hand-over under real threads in
+test_plan_ahead_threads.py (8 s, too slow for the unit set).
 """
 
 import json
