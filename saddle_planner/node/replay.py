@@ -334,6 +334,8 @@ def main(args=None):
         except (KeyboardInterrupt, ExternalShutdownException):
             raise
         except Exception as error:     # a damaged bag or a fault: one line, never a traceback
+            if not rclpy.ok():          # a signal shut the context down under a publish
+                return 0
             print(f'replay: error: {error if isinstance(error, BagReadError) else repr(error)}',
                   file=sys.stderr)
             return 2
