@@ -3,7 +3,7 @@ The node's parameters, ROS-free: one table of Specs, the check of a value, and S
 
 Made from the model's own definitions: the `subject.*` parameters from model.subject.SUBJECT_KEYS,
 the gait options' defaults and choices from model.gait. The node declares its parameters and
-their ROS descriptors from SPECS (node/planner_node.py), checks its parameter files against
+their ROS descriptors from SPECS (node/descriptors.py), checks its parameter files against
 them before rclpy sees them (node/parameters.py), and builds Settings with settings_from, as the
 offline tools do from a session's recorded parameters (analysis/replan.py, animation.py); the
 README's parameter table is parameter_table() (test/unit/package/test_docs.py). Parameter files

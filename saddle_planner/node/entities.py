@@ -35,10 +35,7 @@ class Channel:
             publisher.publish(message)
         log = self.log
         if log is not None:
-            if isinstance(message, bytes):          # as published (fast_cdr.py)
-                log.writer.write(self.name, message, time_ns)
-            else:
-                log.write(self.name, message, time_ns)
+            log.write(self.name, message, time_ns)
 
 
 class Entities:

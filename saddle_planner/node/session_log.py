@@ -74,8 +74,9 @@ class SessionLog:
         self.directory = self.writer.directory
 
     def write(self, topic, message, time_ns):
-        """Serialise and queue one message (log time and publish time = `time_ns`)."""
-        self.writer.write(topic, serialize_message(message), time_ns)
+        """Queue one message, or its CDR bytes as published (log and publish time `time_ns`)."""
+        data = message if isinstance(message, bytes) else serialize_message(message)
+        self.writer.write(topic, data, time_ns)
 
     def close(self):
         """Finish the bag: index, final metadata."""
