@@ -23,7 +23,7 @@ from .gait import gait_parameters, GaitOptions
 from .legs import (evaluate_with_joints, JOINT_ANGLES, leg_angles, PELVIS_CENTRE,
                    ROW_WITH_JOINTS, STANDING_EVENTS, step_limits)
 from .step import (CHANNELS, COM_X, CYCLE, GaitEnd, LEFT, LEFT_X, LEFT_Y, RIGHT_X, RIGHT_Y,
-                   SPEED, STANDING, Step, StepStart)
+                   SPEED, STANDING, Step, StepStart, STRAIGHT)
 from .subject import SubjectParameters
 
 ACCEPTED, CLAMPED, REJECTED = 'accepted', 'clamped', 'rejected'
@@ -127,8 +127,8 @@ class PlannedStep:
     @classmethod
     def _grid(cls, step, sample_rate, joints):
         start = step.start
-        key = (step.subject, step.before, step.after, start.support_side, start.support_y,
-               start.other_y, sample_rate, joints)
+        key = (step.subject, step.before, step.after, step.shape, start.support_side,
+               start.support_y, start.other_y, sample_rate, joints)
         grid = cls._grids.get(key)
         if grid is not None:
             cls._grids.move_to_end(key)
@@ -453,8 +453,7 @@ class StepPlanner:
         v0 = step.after.speed
         before = step.after
         if target <= 0.0 and v0 <= launch + 1e-9:
-            step = Step(self.subject, start, before,
-                        GaitEnd.stand(self.subject, before.step_width))
+            step = self._step(start, before, GaitEnd.stand(self.subject, before.step_width))
         else:
             goal = target if target > 0.0 else self.min_speed
             v1 = min(max(goal, v0 - change), v0 + change, self.max_speed)
@@ -476,13 +475,21 @@ class StepPlanner:
         """
         speed = v1
         for _ in range(REACH_RETRIES + 1):
-            step = Step(self.subject, start, before, self._gait(speed))
+            step = self._step(start, before, self._gait(speed))
             if step.steady or not self.options.gait.check_legs or not step_limits(step):
                 return step             # a steady gait's legs were checked by feasibility
             speed = v0 + (speed - v0) / 2.0
             if (speed - fallback) * (v1 - fallback) <= 0.0:
                 break                   # halved down to the fallback, or past it
-        return Step(self.subject, start, before, self._gait(fallback))
+        return self._step(start, before, self._gait(fallback))
+
+    def _step(self, start, before, after):
+        """Build the step from `before` to `after` at `start`: the one place steps are made."""
+        return Step(self.subject, start, before, after, self._shape(start, before, after))
+
+    def _shape(self, start, before, after):
+        """Return the step's own parameters beyond its gaits (step.StepShape)."""
+        return STRAIGHT
 
     def _gait(self, speed):
         return GaitEnd.walking(gait_parameters(self.subject, speed, self.options.gait))

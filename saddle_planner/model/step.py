@@ -151,6 +151,21 @@ class GaitEnd:
 
 
 @dataclass(frozen=True)
+class StepShape:
+    """
+    What makes one step its own beyond the two gaits it blends (issue 21).
+
+    The planner's unit is a step planned from its own parameters: the gaits at its ends give
+    its speed, frequency, width and timing; its shape adds what belongs to this step alone
+    (its side's asymmetry, its turn). The default is the steady symmetric straight step, so a
+    Step built without a shape is the one the model always planned.
+    """
+
+
+STRAIGHT = StepShape()
+
+
+@dataclass(frozen=True)
 class StepStart:
     """Where a step begins: the support foot and where the other foot is."""
 
@@ -165,12 +180,14 @@ class Step:
     """A planned step: scalars fixed at construction, channels evaluated on demand."""
 
     def __init__(self, subject: SubjectParameters, start: StepStart, before: GaitEnd,
-                 after: GaitEnd):
+                 after: GaitEnd, shape: StepShape = STRAIGHT):
         if before.standing and after.standing:
             raise ValueError('a step must start or end walking')
         self.subject, self.start, self.before, self.after = subject, start, before, after
+        self.shape = shape
         self.kind = 'start' if before.standing else 'stop' if after.standing else 'walk'
-        self.steady = before == after
+        #: A steady step repeats the one before it: the same gait at both ends, no shape.
+        self.steady = before == after and shape == STRAIGHT
         walking = after if before.standing else before if after.standing else None
         f0, f1 = before.frequency, after.frequency
         self.duration = 2.0 / (f0 + f1)
