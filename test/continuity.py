@@ -37,7 +37,8 @@ def velocity_jump_ratio(subject, steps):
     start, end = steps[0].start.time, steps[-1].start.time + steps[-1].duration
     largest = {}
     for rate in (4000.0, 16000.0):
-        values, _ = sample_steps(steps, np.arange(start, end, 1.0 / rate))
+        values, _ = sample_steps(steps, np.arange(start, end, 1.0 / rate),
+                                 lambda step, tau: step.evaluate(tau))   # any step kind
         largest[rate] = np.abs(np.diff(np.diff(values[:, POSITIONS], axis=0), axis=0)).max(
             axis=0) * rate
     d = subject.foot_cor_distance

@@ -415,8 +415,12 @@ def step_events(step, tau):
     Return the events (pelvis_pose) of a step at times `tau`: its timing and walking share.
 
     The share eases in over a start step and out over a stop step (smootherstep of tau / T,
-    C2 at both ends), so that the pelvis leaves and reaches its standing pose at a walk.
+    C2 at both ends), so that the pelvis leaves and reaches its standing pose at a walk. A
+    step on demand (on_demand.RestStep, kind 'rest') is solved as standing throughout: it
+    starts and ends at rest, and its swing leg bends only as far as its foot's path asks.
     """
+    if step.kind == 'rest':
+        return STANDING_EVENTS
     ease = smootherstep(np.asarray(tau, dtype=float) / step.duration)
     share = ease if step.kind == 'start' else 1.0 - ease if step.kind == 'stop' else 1.0
     return step.heel_strike_phase, step.toe_off_phase, share

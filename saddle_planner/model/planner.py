@@ -20,13 +20,21 @@ import numpy as np
 
 from .feasibility import feasible_speed_range
 from .gait import gait_parameters, GaitOptions
-from .legs import (evaluate_with_joints, JOINT_ANGLES, leg_angles, PELVIS_CENTRE,
-                   ROW_WITH_JOINTS, STANDING_EVENTS, step_limits)
-from .step import (CHANNELS, COM_X, CYCLE, GaitEnd, LEFT, LEFT_X, LEFT_Y, RIGHT_X, RIGHT_Y,
-                   SPEED, STANDING, Step, StepStart, STRAIGHT)
+from .legs import (evaluate_with_joints, JOINT_ANGLES, JOINT_VELOCITIES, leg_angles,
+                   PELVIS_CENTRE, ROW_WITH_JOINTS, STANDING_EVENTS, step_limits)
+from .on_demand import RestStep
+from .step import (CHANNELS, COM_X, CYCLE, DOUBLE_SUPPORT, GaitEnd, LEFT, LEFT_X, LEFT_Y,
+                   RIGHT_X, RIGHT_Y, SPEED, STANDING, Step, StepStart, STRAIGHT)
 from .subject import SubjectParameters
 
 ACCEPTED, CLAMPED, REJECTED = 'accepted', 'clamped', 'rejected'
+#: A trigger taken while a step is under way, for when that step ends (on_demand.queue).
+QUEUED = 'queued'
+#: The planner's modes: speed commands walk (continuous), or each trigger takes one step.
+CONTINUOUS, ON_DEMAND = 'continuous', 'on_demand'
+MODES = (CONTINUOUS, ON_DEMAND)
+#: Bisection steps of the longest step on demand the legs can take (to about 0.1 mm).
+LONGEST_STEP_ITERATIONS = 12
 #: How long before a segment starts a command may still change it (s), when the planner runs
 #: beside a real-time playhead: longer than any planning takes, so the playhead has never
 #: entered the segment a command replaces (a start step from standing, the longest to plan,
@@ -62,6 +70,12 @@ class PlannerOptions:
     handover_margin: float = 0.0
     #: Plan the legs' joint angles and velocities too (rows of legs.ROW_WITH_JOINTS columns).
     joints: bool = True
+    #: CONTINUOUS: speed commands walk; ON_DEMAND: each trigger takes one step (trigger()).
+    mode: str = CONTINUOUS
+    #: The speed whose steady step and timing a trigger takes (m/s; in the feasible range).
+    on_demand_speed: float = 0.4
+    #: Keep one trigger that arrives while a step is under way, for when that step ends.
+    on_demand_queue: bool = False
 
     def __post_init__(self):
         for name in ('min_speed', 'max_speed'):
@@ -81,6 +95,13 @@ class PlannerOptions:
                              f'[0, 1] s')
         if self.first_support not in (LEFT, -LEFT):
             raise ValueError(f'first_support: {self.first_support!r}; allowed: 1 (left), -1')
+        if self.mode not in MODES:
+            raise ValueError(f'mode: {self.mode!r}; allowed: {", ".join(MODES)}')
+        speed = self.on_demand_speed
+        if not (isinstance(speed, float) and math.isfinite(speed) and speed > 0.0):
+            raise ValueError(f'on_demand_speed: {speed!r}; allowed: a finite float > 0 (m/s)')
+        if not isinstance(self.on_demand_queue, bool):
+            raise ValueError(f'on_demand_queue: {self.on_demand_queue!r}; allowed: true, false')
 
 
 @dataclass(frozen=True)
@@ -91,6 +112,28 @@ class CommandResult:
     applied: float      # the speed the planner now aims at (the previous one if rejected)
     status: str         # ACCEPTED, CLAMPED or REJECTED
     reason: str = ''
+
+
+@dataclass(frozen=True)
+class TriggerResult:
+    """What the planner made of a trigger for one step on demand."""
+
+    requested: float    # the length asked for (m; 0 = the subject's step)
+    length: float       # the length the step takes (m; 0 if refused)
+    status: str         # ACCEPTED, CLAMPED, QUEUED or REJECTED
+    reason: str = ''
+
+
+@dataclass(frozen=True)
+class OnDemandStep:
+    """A step on demand at one speed: the subject's gait there, and the longest the legs take."""
+
+    speed: float        # on_demand.speed (m/s)
+    length: float       # the subject's step length at that speed (m): a trigger's default
+    duration: float     # two steps of that gait (s), as a start or stop step from standing
+    swing_time: float   # that gait's swing (s)
+    width: float        # that gait's step width (m)
+    longest: float      # the longest step the legs can take from rest to rest (m)
 
 
 class PlannedStep:
@@ -127,8 +170,9 @@ class PlannedStep:
     @classmethod
     def _grid(cls, step, sample_rate, joints):
         start = step.start
-        key = (step.subject, step.before, step.after, step.shape, start.support_side,
-               start.support_y, start.other_y, sample_rate, joints)
+        key = (step.grid_key() if isinstance(step, RestStep) else (
+            step.subject, step.before, step.after, step.shape, start.support_side,
+            start.support_y, start.other_y)) + (sample_rate, joints)
         grid = cls._grids.get(key)
         if grid is not None:
             cls._grids.move_to_end(key)
@@ -194,6 +238,33 @@ class Standing:
 
     def lookup_many(self, times):
         """Return the standing pose once for each of `times`."""
+        return np.tile(self.row, (len(times), 1))
+
+
+class Resting:
+    """
+    At rest in double support after a step on demand, the feet apart: until the next trigger.
+
+    `row`: the step's last row (its joint rates set to 0: every rate is 0 at rest), so the
+    rest continues the step exactly; `front_side` (LEFT/RIGHT) the foot ahead at `front` (x, y),
+    the other at `rear`.
+    """
+
+    def __init__(self, time, row, front_side, front, rear, joints):
+        self.start_time, self.end_time = time, math.inf
+        row = np.array(row, dtype=float)
+        row[CYCLE] %= 1.0
+        if joints:
+            row[JOINT_VELOCITIES] = 0.0
+        self.row = row
+        self.front_side, self.front, self.rear = front_side, front, rear
+
+    def lookup(self, t: float):
+        """Return the resting pose (a copy) and phase DOUBLE_SUPPORT."""
+        return self.row.copy(), DOUBLE_SUPPORT
+
+    def lookup_many(self, times):
+        """Return the resting pose once for each of `times`."""
         return np.tile(self.row, (len(times), 1))
 
 
@@ -266,6 +337,11 @@ class StepPlanner:
         self.step_count = 0
         self._time = start_time             # the latest time the planner was told of
         self._playhead = Playhead()         # sample()'s own, for use on one thread
+        #: Steps on demand: the lengths triggered and not yet entered (the next, then at most
+        #: one queued), whether a stop is closing the feet, and the step a trigger takes.
+        self._requests, self._stopping = [], False
+        self.on_demand = (self._on_demand_step(options.on_demand_speed)
+                          if options.mode == ON_DEMAND else None)
 
     def _speed_limits(self):
         """
@@ -341,6 +417,8 @@ class StepPlanner:
                                  f'speed: {speed!r} m/s is negative; backward walking is not '
                                  f'modelled; allowed: 0 (stop) or '
                                  f'{self.min_speed:.3f}-{self.max_speed:.3f} m/s')
+        if self.options.mode == ON_DEMAND:
+            return self._command_on_demand(speed, now)
         applied = 0.0 if speed == 0.0 else self._clamp(speed)
         previous, self.target_speed = self.target_speed, applied
         when = self._time if now is None else now
@@ -360,6 +438,162 @@ class StepPlanner:
                                  f'speed: {speed!r} m/s is {edge}; clamped to {applied:.3f} '
                                  f'(allowed {self.min_speed:.3f}-{self.max_speed:.3f} m/s)')
         return CommandResult(speed, applied, ACCEPTED)
+
+    # ---- steps on demand ---------------------------------------------------------------
+    def trigger(self, length=0.0, now=None) -> TriggerResult:
+        """
+        Take one step on demand of `length` (m; 0: the subject's step at on_demand_speed).
+
+        From rest the step starts `handover_margin` after `now` (the trigger's time; default:
+        the latest time the planner was told of). While a step is under way (or planned) the
+        trigger is refused, or kept for when it ends if `on_demand_queue` (at most one). A
+        length beyond the legs' reach is clamped (CLAMPED, with the reason); a bad one, or
+        any trigger in continuous mode or while a stop closes the feet, is REJECTED.
+        """
+        def refused(reason):
+            return TriggerResult(requested, 0.0, REJECTED, reason)
+        requested = float(length) if isinstance(length, (int, float)) and not isinstance(
+            length, bool) else math.nan
+        if self.options.mode != ON_DEMAND:
+            return refused('mode is continuous: steps on demand need mode on_demand (in '
+                           'continuous mode speed commands walk)')
+        demand, d = self.on_demand, self.subject.foot_cor_distance
+        allowed = (f"allowed: 0 (the subject's step, {demand.length:.3f} m at on_demand.speed "
+                   f'{demand.speed:g} m/s) or {d:.3f}-{demand.longest:.3f} m')
+        if math.isnan(requested) and not isinstance(length, float):
+            return refused(f'length: {length!r} is not a number; {allowed}')
+        if not math.isfinite(requested):
+            return refused(f'length: {length!r} m is not finite; {allowed}')
+        if requested < 0.0:
+            return refused(f'length: {requested!r} m is negative (stepping backward is not '
+                           f'modelled); {allowed}')
+        if 0.0 < requested < d:
+            return refused(f'length: {requested!r} m is shorter than half a foot '
+                           f'(subject.foot_cor_distance); {allowed}')
+        if self._stopping:
+            return refused('a stop is closing the feet; trigger again once standing')
+        wanted = requested or demand.length
+        taken = min(wanted, demand.longest)
+        status, reason = ACCEPTED, ''
+        if taken < wanted:
+            status, reason = CLAMPED, (f'length: {wanted:.3f} m is longer than the legs reach '
+                                       f'from rest to rest; clamped to {taken:.3f} m ({allowed})')
+        busy = isinstance(self.current, PlannedStep) + len(self._requests)
+        if busy:
+            ends = (self.upcoming if isinstance(self.upcoming, PlannedStep)
+                    else self.current).end_time
+            if not self.options.on_demand_queue:
+                return refused(f'a step is under way (until t = {ends:.3f} s) and '
+                               f'on_demand.queue is false')
+            if busy > 1:
+                return refused(f'a step is under way (until t = {ends:.3f} s) and one is '
+                               f'queued already (at most one)')
+            status, reason = QUEUED, (f'queued: starts when the step under way ends (t = '
+                                      f'{ends:.3f} s)' + (f'; {reason}' if reason else ''))
+        self._requests.append(taken)
+        when = self._time if now is None else now
+        self._time = max(self._time, when)
+        if not isinstance(self.upcoming, PlannedStep):   # a planned step keeps its time
+            self._replan(when, self.options.handover_margin)
+        return TriggerResult(requested, taken, status, reason)
+
+    def _command_on_demand(self, speed, now):
+        """A speed command in on-demand mode: 0 closes the feet, any other is refused."""
+        if speed != 0.0:
+            return CommandResult(speed, 0.0, REJECTED,
+                                 f'speed: {speed!r} m/s: mode is on_demand, speed commands do '
+                                 f'not walk; trigger steps (~/step, step_request), 0 or ~/stop '
+                                 f'closes the feet')
+        self._requests.clear()
+        self._stopping = self.walking
+        when = self._time if now is None else now
+        self._time = max(self._time, when)
+        self._replan(when, self.options.handover_margin)
+        if isinstance(self.current, Standing) and not isinstance(self.upcoming, PlannedStep):
+            self._stopping = False          # a start not yet under way was called off
+        return CommandResult(speed, 0.0, ACCEPTED)
+
+    def set_on_demand(self, speed=None, queue=None):
+        """Change on_demand_speed and/or on_demand_queue; the next trigger takes them."""
+        options = self.options
+        if speed is not None:
+            demand = (self._on_demand_step(speed) if options.mode == ON_DEMAND
+                      else self._check_on_demand_speed(speed))
+            options = replace(options, on_demand_speed=speed)
+        if queue is not None:
+            options = replace(options, on_demand_queue=queue)
+        self.options = options
+        if speed is not None and options.mode == ON_DEMAND:
+            self.on_demand = demand
+
+    def _check_on_demand_speed(self, speed):
+        low, high = self.feasible.low, self.feasible.high
+        if not (isinstance(speed, float) and low <= speed <= high):
+            raise ValueError(f'on_demand.speed: {speed!r} m/s; allowed: the feasible range '
+                             f'{low:.3f}-{high:.3f} m/s of subject {self.subject.name}')
+
+    def _on_demand_step(self, speed):
+        """Return the OnDemandStep at `speed`: its gait's timing and the legs' longest step."""
+        self._check_on_demand_speed(speed)
+        gait = gait_parameters(self.subject, speed, self.options.gait)
+        demand = OnDemandStep(speed, gait.step_length, 2.0 * gait.step_time, gait.swing_time,
+                              gait.step_width, 0.0)
+        longest = self.subject.step_length(self.feasible.high)
+        if self.options.gait.check_legs:
+            width, d = demand.width / 2.0, self.subject.foot_cor_distance
+
+            def reached(length):
+                steps = (((0.0, width), (0.0, -width), (length, -width)),
+                         ((0.0, width), (-length, -width), (length, -width)),
+                         ((0.0, width), (-length, -width), (0.0, -width)))
+                return not any(step_limits(self._rest_step(demand, 0.0, LEFT, *feet))
+                               for feet in steps)
+            if not reached(d):
+                raise ValueError(f'on_demand.speed: {speed!r} m/s: the legs of subject '
+                                 f'{self.subject.name} cannot take even a step of half a '
+                                 f'foot ({d:.3f} m) from rest')
+            if not reached(longest):
+                low, high = d, longest
+                for _ in range(LONGEST_STEP_ITERATIONS):
+                    middle = (low + high) / 2.0
+                    low, high = (middle, high) if reached(middle) else (low, middle)
+                longest = low
+        return replace(demand, longest=longest)
+
+    def _rest_step(self, demand, time, side, support, swing_from, swing_to):
+        return RestStep(self.subject, time, side, support, swing_from, swing_to,
+                        demand.duration, demand.swing_time, demand.speed)
+
+    def _on_demand_after(self, current, now):
+        """Plan what follows `current` in on-demand mode: a step, a rest, standing or None."""
+        joints = self.options.joints
+        if isinstance(current, PlannedStep):
+            step, time = current.step, current.end_time
+            front_side = -step.start.support_side
+            front, rear = step.swing_to, step.support
+            if step.closes:
+                feet = {front_side: front[1], -front_side: rear[1]}
+                return Standing(self.subject, time, front[0], feet[LEFT], feet[-LEFT], joints)
+        elif isinstance(current, Resting):
+            time, front_side, front, rear = now, current.front_side, current.front, current.rear
+        else:
+            self._stopping = False          # standing: nothing to close
+            if not self._requests:
+                return None
+            time, front_side = now, self.options.first_support
+            feet = {LEFT: current.left_y, -LEFT: current.right_y}
+            front, rear = ((current.feet_x, feet[front_side]),
+                           (current.feet_x, feet[-front_side]))
+        if self._stopping:
+            swing_to = (front[0], rear[1])
+        elif self._requests:
+            swing_to = (front[0] + self._requests[0], -front_side * self.on_demand.width / 2.0)
+        elif isinstance(current, PlannedStep):
+            return Resting(time, current.values[-1], front_side, front, rear, joints)
+        else:
+            return None
+        step = self._rest_step(self.on_demand, time, front_side, front, rear, swing_to)
+        return PlannedStep(step, self.options.sample_rate, joints)
 
     def _clamp(self, speed):
         """Return the walking speed for a positive command: within the limits, or 0 (stand)."""
@@ -404,6 +638,10 @@ class StepPlanner:
         self.current = segment
         if isinstance(segment, PlannedStep):
             self.step_count += 1
+            if isinstance(segment.step, RestStep) and self._requests and not self._stopping:
+                self._requests.pop(0)       # the trigger this step answers
+        elif isinstance(segment, Standing):
+            self._stopping = False
         self._time = max(self._time, segment.start_time)
         self.upcoming = None                # the one entered; plan the one after it
         self._replan(segment.start_time, self.options.handover_margin)
@@ -416,7 +654,9 @@ class StepPlanner:
             # once planned keeps its time, so that a stream of changing commands can never
             # postpone it (nor cancel it once the playhead may be entering it).
             return
-        if isinstance(current, Standing):
+        if self.options.mode == ON_DEMAND:
+            following = self._on_demand_after(current, now + margin)
+        elif isinstance(current, Standing):
             following = (self._next_after(current, self.target_speed, now + margin)
                          if self.target_speed > 0.0 else None)
         else:
@@ -426,8 +666,9 @@ class StepPlanner:
 
     @property
     def walking(self) -> bool:
-        """Whether the planner is in a step or has one planned (not standing still)."""
-        return isinstance(self.current, PlannedStep) or isinstance(self.upcoming, PlannedStep)
+        """Whether the planner is in a step, has one planned, or rests with the feet apart."""
+        return (isinstance(self.current, (PlannedStep, Resting))
+                or isinstance(self.upcoming, PlannedStep))
 
     def _next_after(self, current, target, now):
         """Plan the step (or standing) that follows `current` under the target speed."""
