@@ -75,6 +75,24 @@ APPLIED_COMMAND = TopicSpec('~/applied_command', 'std_msgs/msg/Float64', 'log', 
                             'each speed the planner took, when it took it')
 ACTIVATION = TopicSpec('~/activation', 'builtin_interfaces/msg/Time', 'log', LATCHED_QOS,
                        "each activation: the plan's time origin")
+STEP_REQUEST = TopicSpec('step_request', 'std_msgs/msg/Float64', 'in', COMMAND_QOS,
+                         'as sent (logged as received)')
+STEP_TRIGGER = TopicSpec('~/step_trigger', 'diagnostic_msgs/msg/DiagnosticStatus', 'log',
+                         COMMAND_QOS, 'each trigger (~/step, step_request), accepted or refused, '
+                         'when the planner judged it')
+#: Keys of a step trigger's logged values (diagnostic_msgs/KeyValue; floats as repr, which
+#: reads back exactly): the length asked for, the length taken, the verdict and the speed.
+TRIGGER_REQUESTED, TRIGGER_LENGTH, TRIGGER_STATUS, TRIGGER_SPEED = (
+    'requested_m', 'length_m', 'status', 'on_demand_speed_mps')
+
+
+def logged_trigger(status):
+    """Return (verdict, length taken in m, on-demand speed in m/s) of a logged trigger."""
+    values = {pair.key: pair.value for pair in status.values}
+    return (values[TRIGGER_STATUS], float(values.get(TRIGGER_LENGTH, 0.0)),
+            float(values.get(TRIGGER_SPEED, 0.0)))
+
+
 JOINT_SETPOINTS = TopicSpec('joint_setpoints', 'sensor_msgs/msg/JointState', 'out', SETPOINT_QOS,
                             'rate_hz (same stamp as the poses)')
 PELVIS_SETPOINT = TopicSpec('pelvis_setpoint', POSE, 'out', SETPOINT_QOS,
@@ -90,7 +108,7 @@ JOINT_TOPICS = (JOINT_SETPOINTS, PELVIS_SETPOINT, JOINT_TRAJECTORY)
 #: Poses published every tick that take QoS overrides: the setpoints, and the pelvis with joints.
 OVERRIDABLE = SETPOINTS + (PELVIS_SETPOINT,)
 TOPICS = SETPOINTS + (GAIT_PHASE, GAIT_CYCLE, PLANNED_PATH, GAIT_MARKERS, DIAGNOSTICS) + \
-    COMMANDS + (APPLIED_COMMAND, ACTIVATION) + JOINT_TOPICS
+    COMMANDS + (APPLIED_COMMAND, ACTIVATION, STEP_REQUEST, STEP_TRIGGER) + JOINT_TOPICS
 LOGGED = tuple(topic for topic in TOPICS if topic.logged)
 
 

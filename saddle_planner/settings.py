@@ -18,7 +18,7 @@ import sys
 from .model import GaitOptions, PlannerOptions, SubjectParameters
 from .model.gait import A_Y_LAWS, ACCELERATION_MARGINS, COM_HEIGHT_LAWS, READINGS
 from .model.legs import DEFAULT_JOINT_NAMES
-from .model.planner import HANDOVER_MARGIN
+from .model.planner import CONTINUOUS, HANDOVER_MARGIN, MODES
 from .model.subject import float_problem, out_of_range, shown, SUBJECT_KEYS, SubjectKey
 
 EXECUTORS = ('single_threaded', 'events')
@@ -75,6 +75,16 @@ SPECS = [subject_spec(key) for key in SUBJECT_KEYS] + [
          'this long (s); 0 disables', False, 0.0, 60.0),
     Spec('max_command_rate', 200.0, 'commands per second accepted; more are dropped and '
          'counted (Hz)', False, 1.0, 10000.0),
+    Spec('mode', CONTINUOUS, 'continuous: speed commands walk; on_demand: each ~/step call or '
+         'step_request takes one step and the gait rests in double support, speed commands are '
+         'refused (README "Steps on demand"); read at configure: a change is refused while '
+         'the node is configured', False, choices=MODES),
+    Spec('on_demand.speed', PlannerOptions.on_demand_speed, 'mode on_demand: the speed whose '
+         "step a trigger takes (its length, the subject's step there, and its timing, two "
+         "steps of that gait; m/s); must lie in the subject's feasible range; the next "
+         'trigger takes a change', False, 0.1, 2.2),
+    Spec('on_demand.queue', PlannerOptions.on_demand_queue, 'mode on_demand: keep one trigger '
+         'that comes while a step is under way, for when it ends; false: refuse it', False),
     Spec('a_y_law', GaitOptions.a_y_law, 'mediolateral CoM amplitude law: paper or '
          'dimensional', choices=A_Y_LAWS),
     Spec('joints.enabled', True, 'plan hip, knee and ankle angles and publish joint_setpoints '
@@ -235,7 +245,9 @@ def settings_from(values):
                                          else values['com_height_law'])),
         min_speed=values['min_speed'] or None, max_speed=values['max_speed'] or None,
         max_speed_change_per_step=values['max_speed_change_per_step'],
-        sample_rate=1000.0, handover_margin=HANDOVER_MARGIN, joints=values['joints.enabled'])
+        sample_rate=1000.0, handover_margin=HANDOVER_MARGIN, joints=values['joints.enabled'],
+        mode=values['mode'], on_demand_speed=values['on_demand.speed'],
+        on_demand_queue=values['on_demand.queue'])
 
     def section(kind, prefix):
         return kind(**{name[len(prefix):]: value for name, value in values.items()

@@ -1,8 +1,9 @@
 """
 `gait replan`: re-run the planner on a session's recorded commands and compare its setpoints.
 
-The bag holds the resolved parameters, each activation's time origin and every command the
-planner took, at the time it took it; fed the same, the planner reproduces the recorded
+The bag holds the resolved parameters, each activation's time origin, every command the
+planner took, at the time it took it, and every trigger of a step on demand with its verdict,
+the length taken and the on-demand speed; fed the same, the planner reproduces the recorded
 setpoints exactly (docs/model.md, section 4), so any deviation is real.
 """
 
@@ -14,6 +15,7 @@ from ..bag.tools import decode, typed_topics
 from ..model import StepPlanner
 from ..model.frames import quaternion_pelvis, quaternion_pitch
 from ..model.legs import JOINT_ANGLES, PELVIS_ANGLES, PELVIS_CENTRE
+from ..model.planner import REJECTED
 from ..model.step import COM_X, LEFT_PITCH, LEFT_X, RIGHT_PITCH, RIGHT_X
 from ..settings import settings_from
 from ..units import NS_PER_S, S_PER_NS
@@ -46,7 +48,8 @@ def replan(path):
     except (ValueError, KeyError, TypeError) as error:
         raise BagReadError(f'{path}: the recorded parameters cannot be used: {error}') from None
     planner = StepPlanner(settings.subject, settings.planner)
-    topics = typed_topics(bag, (session.ACTIVATION, session.APPLIED_COMMAND) + POSES)
+    topics = typed_topics(bag, (session.ACTIVATION, session.APPLIED_COMMAND,
+                                session.STEP_TRIGGER) + POSES)
     if not any(spec is session.ACTIVATION for spec, _ in topics.values()):
         raise BagReadError(f'{path}: no activation topic: not a saddle_planner session')
     worst = {spec.last_name: dict({'count': 0, 'position_m': 0.0},
@@ -62,6 +65,8 @@ def replan(path):
         elif spec is session.APPLIED_COMMAND:
             planner.command(message.data,
                             None if origin is None else (log_time - origin) * S_PER_NS)
+        elif spec is session.STEP_TRIGGER:
+            _trigger(planner, message, None if origin is None else (log_time - origin) * S_PER_NS)
         elif origin is not None:
             stamp = message.header.stamp.sec * NS_PER_S + message.header.stamp.nanosec
             row, _ = planner.sample((stamp - origin) * S_PER_NS)
@@ -84,3 +89,12 @@ def replan(path):
     if not any(entry['count'] for entry in worst.values()):
         raise BagReadError(f'{path}: no setpoints to compare')
     return worst
+
+
+def _trigger(planner, status, now):
+    """Feed a logged trigger back: the length the node's planner took, at its on-demand speed."""
+    verdict, length, speed = session.logged_trigger(status)
+    if verdict == REJECTED:
+        return                              # a refused trigger changed nothing
+    planner.set_on_demand(speed, True)      # queued ones were queued: the queue was on
+    planner.trigger(length, now)

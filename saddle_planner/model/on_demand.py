@@ -74,8 +74,8 @@ class RestStep:
         # In single support the CoM rises onto the support leg: to the height of standing
         # over that foot (the pendulum reaching its ankle alone, d_xA behind the CoR).
         z0, z1 = self._com[2]
-        self._rise = rest_height(subject, 2.0 * (1.0 - REST_SWAY) * abs(support[1] - (y0 + y1) / 2.0),
-                                 0.0) - (z0 + z1) / 2.0
+        across = 2.0 * (1.0 - REST_SWAY) * abs(support[1] - (y0 + y1) / 2.0)
+        self._rise = rest_height(subject, across, 0.0) - (z0 + z1) / 2.0
         self.before = self.after = None
 
     def _rest(self, other):
@@ -115,7 +115,8 @@ class RestStep:
             a, b = self.swing_from[offset], self.swing_to[offset]
             values[:, swing_column + offset] = a + (b - a) * ease
         # Flat foot lifted by the subject's swing clearance at mid-swing (zero rate at both ends).
-        values[:, swing_column + 2] = self.subject.swing_clearance * 16.0 * (ease * (1.0 - ease)) ** 2
+        lift = 16.0 * (ease * (1.0 - ease)) ** 2
+        values[:, swing_column + 2] = self.subject.swing_clearance * lift
         values[:, SPEED] = np.where((tau > 0.0) & (tau < T), self.speed, 0.0)
         values[:, CYCLE] = (0.0 if side == LEFT else 0.5) + w / 2.0
         phase = np.full(tau.size, DOUBLE_SUPPORT, dtype=np.int8)

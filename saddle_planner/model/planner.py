@@ -340,7 +340,7 @@ class StepPlanner:
         #: Steps on demand: the lengths triggered and not yet entered (the next, then at most
         #: one queued), whether a stop is closing the feet, and the step a trigger takes.
         self._requests, self._stopping = [], False
-        self.on_demand = (self._on_demand_step(options.on_demand_speed)
+        self.on_demand = (self.on_demand_step(options.on_demand_speed)
                           if options.mode == ON_DEMAND else None)
 
     def _speed_limits(self):
@@ -498,7 +498,7 @@ class StepPlanner:
         return TriggerResult(requested, taken, status, reason)
 
     def _command_on_demand(self, speed, now):
-        """A speed command in on-demand mode: 0 closes the feet, any other is refused."""
+        """Take a speed command in on-demand mode: 0 closes the feet, any other is refused."""
         if speed != 0.0:
             return CommandResult(speed, 0.0, REJECTED,
                                  f'speed: {speed!r} m/s: mode is on_demand, speed commands do '
@@ -513,12 +513,20 @@ class StepPlanner:
             self._stopping = False          # a start not yet under way was called off
         return CommandResult(speed, 0.0, ACCEPTED)
 
-    def set_on_demand(self, speed=None, queue=None):
-        """Change on_demand_speed and/or on_demand_queue; the next trigger takes them."""
+    def set_on_demand(self, speed=None, queue=None, demand=None):
+        """
+        Change on_demand_speed and/or on_demand_queue; the next trigger takes them.
+
+        `demand`: on_demand_step(speed), if the caller made it already (outside a lock: it
+        checks the legs over a few dozen steps, about 0.1 s).
+        """
         options = self.options
         if speed is not None:
-            demand = (self._on_demand_step(speed) if options.mode == ON_DEMAND
-                      else self._check_on_demand_speed(speed))
+            if options.mode != ON_DEMAND:
+                self._check_on_demand_speed(speed)
+            elif demand is None or demand.speed != speed:
+                same = self.on_demand is not None and self.on_demand.speed == speed
+                demand = self.on_demand if same else self.on_demand_step(speed)
             options = replace(options, on_demand_speed=speed)
         if queue is not None:
             options = replace(options, on_demand_queue=queue)
@@ -532,7 +540,7 @@ class StepPlanner:
             raise ValueError(f'on_demand.speed: {speed!r} m/s; allowed: the feasible range '
                              f'{low:.3f}-{high:.3f} m/s of subject {self.subject.name}')
 
-    def _on_demand_step(self, speed):
+    def on_demand_step(self, speed):
         """Return the OnDemandStep at `speed`: its gait's timing and the legs' longest step."""
         self._check_on_demand_speed(speed)
         gait = gait_parameters(self.subject, speed, self.options.gait)

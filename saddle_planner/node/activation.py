@@ -7,7 +7,13 @@ from builtin_interfaces.msg import Time
 from . import health
 from .command_gate import CommandGate
 from .housekeeping import Schedule
+from ..model.planner import ON_DEMAND
 from ..units import NS_PER_S, S_PER_NS
+
+
+def command_timeout(settings):
+    """Return the gate's command timeout (s): none on demand, where no command walks."""
+    return 0.0 if settings.planner.mode == ON_DEMAND else settings.command_timeout
 
 
 @dataclass
@@ -29,7 +35,7 @@ class Activation:
         """Return the activation of a node with these Settings whose plan starts at origin_ns."""
         return cls(origin_ns=origin_ns,
                    cycle_every=max(1, int(round(settings.rate_hz / settings.cycle_rate_hz))),
-                   gate=CommandGate(settings.max_command_rate, settings.command_timeout),
+                   gate=CommandGate(settings.max_command_rate, command_timeout(settings)),
                    health=health.HealthWindow(settings.diagnostics.window,
                                               settings.diagnostics.late_warn_percent,
                                               1.0 / settings.rate_hz),
@@ -47,6 +53,7 @@ class Activation:
 
     def retune(self, settings):
         """Let the gate and the health window in use take changed run-time Settings at once."""
-        self.gate.max_rate, self.gate.timeout = settings.max_command_rate, settings.command_timeout
+        self.gate.max_rate = settings.max_command_rate
+        self.gate.timeout = command_timeout(settings)
         self.health.window = settings.diagnostics.window
         self.health.late_warn_percent = settings.diagnostics.late_warn_percent

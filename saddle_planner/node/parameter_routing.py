@@ -4,7 +4,8 @@ Where a run-time parameter change goes: the planner, the diagnostics window or S
 Pure, no rclpy. Which parameters may change is `Spec.read_only` alone (rclpy refuses the others
 first); a change is checked against its Spec before anything is applied, and then goes to the
 planner's speed limits (`SPEED_LIMITS`), the diagnostics options (`diagnostics.*`) or the
-Settings field of its name, which every user reads afresh.
+Settings field of its name, which every user reads afresh; the on-demand ones (`ON_DEMAND`)
+to the planner (StepPlanner.set_on_demand) and its options in Settings.
 """
 
 from dataclasses import dataclass, field, replace
@@ -14,6 +15,10 @@ from ..settings import check_value, SPEC_BY_NAME
 #: Run-time parameters the planner itself applies (StepPlanner.set_limits).
 SPEED_LIMITS = ('min_speed', 'max_speed', 'max_speed_change_per_step')
 DIAGNOSTICS = 'diagnostics.'
+#: Run-time parameters of steps on demand: {name: PlannerOptions field}. `mode` only while
+#: unconfigured (the node refuses it otherwise).
+ON_DEMAND = {'mode': 'mode', 'on_demand.speed': 'on_demand_speed',
+             'on_demand.queue': 'on_demand_queue'}
 
 
 @dataclass
@@ -23,6 +28,7 @@ class Routed:
     limits: dict = field(default_factory=dict)        # SPEED_LIMITS
     diagnostics: dict = field(default_factory=dict)   # DiagnosticsOptions fields
     settings: dict = field(default_factory=dict)      # Settings fields
+    on_demand: dict = field(default_factory=dict)     # ON_DEMAND's PlannerOptions fields
 
 
 def route(changes):
@@ -41,6 +47,8 @@ def route(changes):
             raise ValueError(f'{name}: {problem}')
         if name in SPEED_LIMITS:
             routed.limits[name] = value
+        elif name in ON_DEMAND:
+            routed.on_demand[ON_DEMAND[name]] = value
         elif name.startswith(DIAGNOSTICS):
             routed.diagnostics[name[len(DIAGNOSTICS):]] = value
         else:
@@ -65,4 +73,6 @@ def updated_settings(settings, routed):
     changes = dict(routed.settings)
     if routed.diagnostics:
         changes['diagnostics'] = replace(settings.diagnostics, **routed.diagnostics)
+    if routed.on_demand:
+        changes['planner'] = replace(settings.planner, **routed.on_demand)
     return replace(settings, **changes) if changes else settings

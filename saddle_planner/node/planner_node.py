@@ -10,10 +10,11 @@ the session bag is written by a child process.
 
 Its parts: entities.py (publishers and subscriptions from the session contract, and the one
 publish-and-log path), stream.py (what is sent from the plan), commands.py (a command's way to
-the planner), activation.py, housekeeping.py (what runs when), status.py (status values,
-diagnostics, the status line), parameter_routing.py (run-time parameter changes), throttle.py,
-lifecycle.py (transition guards), descriptors.py; and the ROS-free command gate, health window,
-tick and planning threads, message builders and real-time settings.
+the planner), triggers.py (a trigger's, for steps on demand), activation.py, housekeeping.py
+(what runs when), status.py (status values, diagnostics, the status line),
+parameter_routing.py (run-time parameter changes), throttle.py, lifecycle.py (transition
+guards), descriptors.py; and the ROS-free command gate, health window, tick and planning
+threads, message builders and real-time settings.
 """
 
 import functools
@@ -36,10 +37,11 @@ from .plan_ahead import PlanAhead
 from .stream import SetpointStream
 from .throttle import WarningThrottle
 from .ticker import Ticker
+from .triggers import refusal, Triggers
 from .. import session
 from ..bag.topics import BagError
 from ..model import StepPlanner
-from ..model.planner import Playhead
+from ..model.planner import ON_DEMAND, Playhead, REJECTED
 from ..session import NODE_NAME
 from ..settings import settings_from, SPECS
 
@@ -65,6 +67,7 @@ class PlannerNode(LifecycleNode):
         self._start_timer = self._housekeeping_timer = None
         self._plan_lock = threading.Lock()   # planning: executor and planning thread, not tick
         self._run = self._commands = None    # Activation and its Commands, from on_activate
+        self._triggers = None                # and its Triggers (steps on demand)
         self._entities = self._stream = None  # Entities and SetpointStream, while configured
         self._warn_throttled = WarningThrottle(self.get_logger().warning)
         self._tasks = {housekeeping.COMMAND_TIMEOUT: self._on_command_timeout,
@@ -117,11 +120,13 @@ class PlannerNode(LifecycleNode):
         (self.get_logger().warning if fault else self.get_logger().info)(line)
 
     def _create_entities(self):
-        """Create every publisher and subscription the session contract names, and ~/stop."""
+        """Create every publisher and subscription the contract names, ~/stop and ~/step."""
+        callbacks = {topic: functools.partial(self._receive, COMMANDED_SPEED[topic])
+                     for topic in session.COMMANDS}
+        callbacks[session.STEP_REQUEST] = self._receive_step
         self._entities = Entities(
-            self, {topic: functools.partial(self._receive, COMMANDED_SPEED[topic])
-                   for topic in session.COMMANDS},
-            self.settings.planner.joints, services={'~/stop': (Trigger, self._on_stop)})
+            self, callbacks, self.settings.planner.joints,
+            services={'~/stop': (Trigger, self._on_stop), '~/step': (Trigger, self._on_step)})
         self._stream = SetpointStream(self._entities, self.settings)
 
     def _destroy_entities(self):
@@ -143,7 +148,10 @@ class PlannerNode(LifecycleNode):
         self._commands = Commands(self.planner, self._plan_lock, self._run,
                                   self._entities[session.APPLIED_COMMAND], self._now_ns,
                                   self._publish_trajectory, self._warn_throttled)
-        if settings.initial_speed > 0.0:
+        self._triggers = Triggers(self.planner, self._plan_lock, self._run,
+                                  self._entities[session.STEP_TRIGGER], self._now_ns,
+                                  self._publish_trajectory, self._warn_throttled)
+        if settings.initial_speed > 0.0 and settings.planner.mode != ON_DEMAND:
             self._commands.command(settings.initial_speed, 'initial_speed')
         gc.collect()
         gc.freeze()        # no full collections of start-up objects while walking (rclpy notes)
@@ -277,6 +285,29 @@ class PlannerNode(LifecycleNode):
         except Exception as error:
             self._warn_throttled('receive', f'{channel.name}: command not handled: {error!r}')
 
+    def _receive_step(self, channel, msg):
+        try:
+            channel.publish_and_log(msg, self._now_ns())     # logged as received, bad ones too
+            self._step(msg.data, channel.name)
+        except Exception as error:
+            self._warn_throttled('receive', f'{channel.name}: step request not handled: '
+                                            f'{error!r}')
+
+    def _step(self, length, source):
+        """Trigger one step on demand from `source`; return (taken, the reason or what)."""
+        if self.planner is None or self._ticker is None or self._triggers is None:
+            reason = 'not active: steps are taken only while the node is active'
+            log = self._entities and self._entities.get(session.STEP_TRIGGER)
+            if log is not None:
+                log.publish_and_log(refusal(source, reason), self._now_ns())
+            return False, reason
+        result = self._triggers.trigger(length, source)
+        return result.status != REJECTED, result.reason or f'step of {result.length:.3f} m'
+
+    def _on_step(self, request, response):
+        response.success, response.message = self._step(0.0, '~/step')
+        return response
+
     def _now_ns(self):
         return self.get_clock().now().nanoseconds
 
@@ -331,9 +362,23 @@ class PlannerNode(LifecycleNode):
               end='\r' if sys.stdout.isatty() else '\n', flush=True)
 
     # ---- parameters at run time ------------------------------------------------------
+    def _set_on_demand(self, changes):
+        """Apply on_demand.* changes to the planner; refuse a mode change while configured."""
+        mode = changes.get('mode', self.settings.planner.mode)
+        if mode != self.settings.planner.mode:
+            raise ValueError(f'mode: {mode!r}: the mode is read at configure; it changes only '
+                             f'while the node is unconfigured (deactivate and clean up first)')
+        speed = changes.get('on_demand_speed')
+        demand = (self.planner.on_demand_step(speed)      # outside the lock: about 0.1 s
+                  if speed is not None and mode == ON_DEMAND else None)
+        with self._plan_lock:
+            self.planner.set_on_demand(speed, changes.get('on_demand_queue'), demand)
+
     def _on_set_parameters(self, parameters):
         try:
             routed = parameter_routing.route((p.name, p.value) for p in parameters)
+            if routed.on_demand and self.planner is not None:
+                self._set_on_demand(routed.on_demand)
             if routed.limits and self.planner is not None:
                 current = {name: self.get_parameter(name).value for name in SPEED_LIMITS}
                 with self._plan_lock:       # now: the plan's time, None before any activation
