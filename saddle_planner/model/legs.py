@@ -230,7 +230,9 @@ def pelvis_pose(subject, values, events, geometry=None):
     reach. Tilt follows its reference, rotation the law above. `events`: the steps'
     (heel-strike phase, toe-off phase, walking share), scalars or one per row (step_events);
     the walking share blends the targets from standing (0: both knees STANDING_KNEE, equal
-    weights, level) to the gait's (1), so the pelvis is solved the same way standing too.
+    weights, level) to the gait's (1), so the pelvis is solved the same way standing too. A
+    fourth element, if given, scales each leg's weight: (left, right), scalars or one per row
+    (a step on demand lightens its swinging leg: on_demand.RestStep.solve_weights).
     """
     geometry = geometry or LegGeometry.of(subject)
     values = np.atleast_2d(values)
@@ -248,7 +250,8 @@ def pelvis_pose(subject, values, events, geometry=None):
         offsets.append(_hip_offsets(geometry, yaw, tilt, list_reference, side))
         knee = _reference_curve(_KNEE, blend, percent)
         lengths.append(_leg_length(geometry, STANDING_KNEE + walking * (knee - STANDING_KNEE)))
-        weights.append(1.0 + walking * (_solve_weight(percent, stance) - 1.0))
+        weights.append((1.0 + walking * (_solve_weight(percent, stance) - 1.0))
+                       * (events[3][len(weights)] if len(events) > 3 else 1.0))
     shortest = _leg_length(geometry, KNEE_MIN_SOLVED)
     d = 2.0 * geometry.hip_half_width * np.sin(list_reference) * np.cos(tilt)
     lead = np.zeros(len(values))
@@ -416,11 +419,12 @@ def step_events(step, tau):
 
     The share eases in over a start step and out over a stop step (smootherstep of tau / T,
     C2 at both ends), so that the pelvis leaves and reaches its standing pose at a walk. A
-    step on demand (on_demand.RestStep, kind 'rest') is solved as standing throughout: it
-    starts and ends at rest, and its swing leg bends only as far as its foot's path asks.
+    step on demand (on_demand.RestStep, kind 'rest') is solved as standing throughout (it
+    starts and ends at rest), but for its swinging leg's weight, which eases down to
+    SWING_WEIGHT while the foot is in the air and back, as in walking.
     """
     if step.kind == 'rest':
-        return STANDING_EVENTS
+        return STANDING_EVENTS + (step.solve_weights(tau, SWING_WEIGHT),)
     ease = smootherstep(np.asarray(tau, dtype=float) / step.duration)
     share = ease if step.kind == 'start' else 1.0 - ease if step.kind == 'stop' else 1.0
     return step.heel_strike_phase, step.toe_off_phase, share

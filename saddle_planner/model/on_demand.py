@@ -53,11 +53,13 @@ class RestStep:
     shape = STRAIGHT
 
     def __init__(self, subject, time, support_side, support, swing_from, swing_to, duration,
-                 swing_time, speed):
+                 swing_time, speed, heel_rise=0.0):
         if not 0.0 < swing_time < duration:
             raise ValueError(f'swing_time: {swing_time!r} s; allowed: between 0 and the '
                              f'duration {duration!r} s')
         self.subject, self.duration, self.speed = subject, float(duration), float(speed)
+        #: Pitch (rad, toe down) the swing foot's heel rises to about its metatarsus by lift-off.
+        self.heel_rise = float(heel_rise)
         self.support, self.swing_from, self.swing_to = support, swing_from, swing_to
         self.start = StepStart(float(time), support_side, support[0], support[1], swing_from[1])
         self.lift_time = (duration - swing_time) / 2.0
@@ -87,7 +89,7 @@ class RestStep:
         x = self.support[0]
         return ('rest', self.subject, self.start.support_side, self.support[1],
                 self.swing_from[0] - x, self.swing_from[1], self.swing_to[0] - x,
-                self.swing_to[1], self.duration, self.lift_time, self.speed)
+                self.swing_to[1], self.duration, self.lift_time, self.speed, self.heel_rise)
 
     def evaluate(self, tau):
         """All channels at sorted times `tau` (held at the ends outside [0, T]), and phase."""
@@ -110,18 +112,44 @@ class RestStep:
         side = self.start.support_side
         support_column, swing_column = (LEFT_X, RIGHT_X) if side == LEFT else (RIGHT_X, LEFT_X)
         values[:, support_column:support_column + 2] = self.support
+        # The swing foot's heel rises about the metatarsus until lift-off (a toe rocker, at rest
+        # at both ends), then the foot swings from there and lands flat: its CoR eases to the
+        # landing point, its pitch to 0, and its lowest point (the toe while pitched) rises to
+        # the subject's swing clearance at mid-swing and back (zero rates at both ends).
+        d = self.subject.foot_cor_distance
         ease = smootherstep((tau - t_lift) / (t_land - t_lift))
-        for offset in (0, 1):
-            a, b = self.swing_from[offset], self.swing_to[offset]
-            values[:, swing_column + offset] = a + (b - a) * ease
-        # Flat foot lifted by the subject's swing clearance at mid-swing (zero rate at both ends).
+        rise = self.heel_rise * smootherstep(tau / t_lift)
+        pitch = np.where(tau < t_lift, rise, self.heel_rise * (1.0 - ease))
+        lift_x = self.swing_from[0] + d - d * math.cos(self.heel_rise)
+        rocker_x = self.swing_from[0] + d - d * np.cos(pitch)
+        values[:, swing_column] = np.where(tau < t_lift, rocker_x,
+                                           lift_x + (self.swing_to[0] - lift_x) * ease)
+        a, b = self.swing_from[1], self.swing_to[1]
+        values[:, swing_column + 1] = a + (b - a) * ease
         lift = 16.0 * (ease * (1.0 - ease)) ** 2
-        values[:, swing_column + 2] = self.subject.swing_clearance * lift
+        values[:, swing_column + 2] = self.subject.swing_clearance * lift + d * np.sin(pitch)
+        values[:, swing_column + 3] = pitch
         values[:, SPEED] = np.where((tau > 0.0) & (tau < T), self.speed, 0.0)
         values[:, CYCLE] = (0.0 if side == LEFT else 0.5) + w / 2.0
         phase = np.full(tau.size, DOUBLE_SUPPORT, dtype=np.int8)
         phase[(tau >= t_lift) & (tau < t_land)] = LEFT_SUPPORT if side == LEFT else RIGHT_SUPPORT
         return values, phase
+
+    def solve_weights(self, tau, swing_weight):
+        """
+        Return the pelvis solve's weight factors (left, right) at `tau` (legs.pelvis_pose).
+
+        1 for the support leg; for the swinging one 1 at rest, easing (C2) to `swing_weight`
+        by lift-off as the weight shifts off it, and back to 1 over the second half of the swing,
+        so that the pelvis is not pulled after a leg that carries no weight.
+        """
+        tau = np.asarray(tau, dtype=float)
+        middle = (self.lift_time + self.land_time) / 2.0
+        air = (smootherstep(tau / self.lift_time)
+               - smootherstep((tau - middle) / (self.land_time - middle)))
+        swinging = 1.0 - (1.0 - swing_weight) * air
+        support = np.ones_like(swinging)
+        return (support, swinging) if self.start.support_side == LEFT else (swinging, support)
 
     def end_row(self):
         """Return the channels at the step's end (the rest it reaches)."""

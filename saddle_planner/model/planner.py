@@ -133,6 +133,7 @@ class OnDemandStep:
     duration: float     # two steps of that gait (s), as a start or stop step from standing
     swing_time: float   # that gait's swing (s)
     width: float        # that gait's step width (m)
+    heel_rise: float    # that gait's toe-off pitch (rad): the swing heel's rise by lift-off
     longest: float      # the longest step the legs can take from rest to rest (m)
 
 
@@ -545,7 +546,7 @@ class StepPlanner:
         self._check_on_demand_speed(speed)
         gait = gait_parameters(self.subject, speed, self.options.gait)
         demand = OnDemandStep(speed, gait.step_length, 2.0 * gait.step_time, gait.swing_time,
-                              gait.step_width, 0.0)
+                              gait.step_width, gait.toe_off_angle, 0.0)
         longest = self.subject.step_length(self.feasible.high)
         if self.options.gait.check_legs:
             width, d = demand.width / 2.0, self.subject.foot_cor_distance
@@ -570,7 +571,7 @@ class StepPlanner:
 
     def _rest_step(self, demand, time, side, support, swing_from, swing_to):
         return RestStep(self.subject, time, side, support, swing_from, swing_to,
-                        demand.duration, demand.swing_time, demand.speed)
+                        demand.duration, demand.swing_time, demand.speed, demand.heel_rise)
 
     def _on_demand_after(self, current, now):
         """Plan what follows `current` in on-demand mode: a step, a rest, standing or None."""

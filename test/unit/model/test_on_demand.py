@@ -150,7 +150,8 @@ def test_a_length_beyond_the_legs_is_clamped_to_the_longest_they_take(planners):
     def limits(length):
         return step_limits(RestStep(planner.subject, 0.0, 1, (0.0, width), (-length, -width),
                                     (length, -width), planner.on_demand.duration,
-                                    planner.on_demand.swing_time, planner.on_demand.speed))
+                                    planner.on_demand.swing_time, planner.on_demand.speed,
+                                    planner.on_demand.heel_rise))
     assert not limits(longest)
     assert limits(longest + 0.005)
 
