@@ -58,3 +58,24 @@ def test_the_gate_and_health_window_in_use_take_the_changes_at_once(settings):
     run.retune(changed)
     assert (run.gate.max_rate, run.gate.timeout) == (50.0, 3.0)
     assert (run.health.window, run.health.late_warn_percent) == (30.0, 2.5)
+
+
+def test_on_demand_parameters_go_to_the_planner_options(settings):
+    routed = route([('mode', 'on_demand'), ('on_demand.speed', 0.3), ('on_demand.queue', True)])
+    assert routed.on_demand == {'mode': 'on_demand', 'on_demand_speed': 0.3,
+                                'on_demand_queue': True}
+    assert not routed.settings and not routed.limits
+    changed = updated_settings(settings, routed).planner
+    assert (changed.mode, changed.on_demand_speed, changed.on_demand_queue) == (
+        'on_demand', 0.3, True)
+    with pytest.raises(ValueError, match=r"^mode: 'walk' is not allowed; allowed: continuous, "
+                                         r'on_demand'):
+        route([('mode', 'walk')])
+    with pytest.raises(ValueError, match=r'^on_demand.speed: .*out of range'):
+        route([('on_demand.speed', 5.0)])
+
+
+def test_no_command_timeout_on_demand(settings):
+    on_demand = updated_settings(settings, route([('mode', 'on_demand')]))
+    assert Activation.start(settings, 0).gate.timeout == settings.command_timeout > 0.0
+    assert Activation.start(on_demand, 0).gate.timeout == 0.0
