@@ -28,6 +28,7 @@ from std_srvs.srv import Trigger
 
 from . import housekeeping, parameter_routing, realtime, status
 from .activation import Activation
+from .command_gate import FLOODED
 from .commands import Commands
 from .descriptors import declare_all
 from .entities import Entities
@@ -287,7 +288,14 @@ class PlannerNode(LifecycleNode):
 
     def _receive_step(self, channel, msg):
         try:
-            channel.publish_and_log(msg, self._now_ns())     # logged as received, bad ones too
+            now_ns = self._now_ns()
+            channel.publish_and_log(msg, now_ns)            # logged as received, bad ones too
+            run = self._run
+            if (run is not None and self.settings.planner.mode == ON_DEMAND
+                    and run.gate.admit(now_ns) == FLOODED):  # on demand: no timeout to arm
+                self._warn_throttled('flood', f'{channel.name}: more than '
+                                              f'{run.gate.max_rate:g} requests/s; dropping')
+                return
             self._step(msg.data, channel.name)
         except Exception as error:
             self._warn_throttled('receive', f'{channel.name}: step request not handled: '

@@ -131,7 +131,9 @@ def subject_line(settings, source):
 
 def configured_line(settings, planner):
     """Return the line that says the node is configured: subject, rate, frame, speeds."""
-    feasible = planner.feasible
+    feasible, demand = planner.feasible, planner.on_demand
     return (f'configured: subject {settings.subject.name}, {settings.rate_hz:g} Hz in '
             f'{settings.frame_id!r}, speeds {planner.min_speed:.2f}-{planner.max_speed:.2f} m/s '
-            f'(feasible {feasible.low:.2f}-{feasible.high:.2f})')
+            f'(feasible {feasible.low:.2f}-{feasible.high:.2f})' + (
+                f'; steps on demand: {demand.length:.3f} m in {demand.duration:.2f} s at '
+                f'{demand.speed:g} m/s (at most {demand.longest:.3f} m)' if demand else ''))
