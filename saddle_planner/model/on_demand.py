@@ -16,7 +16,7 @@ import numpy as np
 
 from .step import (CHANNELS, COM_VX, COM_VY, COM_VZ, COM_X, COM_Y, COM_Z, CYCLE,
                    DOUBLE_SUPPORT, LEFT, LEFT_SUPPORT, LEFT_X, RIGHT_SUPPORT, RIGHT_X,
-                   smootherstep, smootherstep_rate, SPEED, StepStart, STRAIGHT)
+                   smootherstep, smootherstep_rate, SPEED, StepStart)
 from .subject import SubjectParameters
 
 #: Share of the way from the feet's midline to the support foot's CoR that the CoM sways over
@@ -49,8 +49,6 @@ class RestStep:
     """
 
     kind = 'rest'
-    steady = False
-    shape = STRAIGHT
 
     def __init__(self, subject, time, support_side, support, swing_from, swing_to, duration,
                  swing_time, speed, heel_rise=0.0):
@@ -67,7 +65,6 @@ class RestStep:
         #: Length of the step: how far ahead of the support foot the swing foot lands (m).
         self.length = swing_to[0] - support[0]
         self.closes = self.length == 0.0
-        self.landing_x = swing_to[0]
         (x0, y0), (x1, y1) = self._rest(swing_from), self._rest(swing_to)
         self._com = ((x0, x1), (y0, y1), (
             rest_height(subject, abs(support[1] - swing_from[1]), abs(support[0] - swing_from[0])),
@@ -78,7 +75,6 @@ class RestStep:
         z0, z1 = self._com[2]
         across = 2.0 * (1.0 - REST_SWAY) * abs(support[1] - (y0 + y1) / 2.0)
         self._rise = rest_height(subject, across, 0.0) - (z0 + z1) / 2.0
-        self.before = self.after = None
 
     def _rest(self, other):
         """Return the CoM (x, y) at rest on the support foot and a foot at `other`."""
@@ -150,8 +146,3 @@ class RestStep:
         swinging = 1.0 - (1.0 - swing_weight) * air
         support = np.ones_like(swinging)
         return (support, swinging) if self.start.support_side == LEFT else (swinging, support)
-
-    def end_row(self):
-        """Return the channels at the step's end (the rest it reaches)."""
-        values, _ = self.evaluate([self.duration])
-        return values[0]
