@@ -4,11 +4,12 @@ import math
 
 from conftest import gait
 from geometry_msgs.msg import PoseStamped
+from lifecycle_msgs.msg import Transition
 import numpy as np
 import pytest
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
-from ros_harness import LATCHED, PlannerProcess, set_parameter
+from ros_harness import change_state, LATCHED, PlannerProcess, set_parameter
 from saddle_planner import session
 from saddle_planner.bag.reader import Bag
 from saddle_planner.bag.tools import decode, typed_topics
@@ -138,3 +139,38 @@ def test_steps_on_demand_over_dds(probe, tmp_path):
     assert result.returncode == 0, result.stderr
     for line in result.stdout.splitlines():
         assert 'largest deviation 0 m' in line, line
+
+
+def test_the_mode_is_set_before_configure_and_steps_need_an_active_node(probe, tmp_path):
+    feet = {side: probe.subscribe(f'{side}_foot_setpoint', PoseStamped)
+            for side in ('left', 'right')}
+    process = PlannerProcess(tmp_path, probe.namespace, '-p', 'autostart:=false',
+                             '-p', 'log.enabled:=false', '-p', 'rate_hz:=200.0')
+    try:
+        assert probe.spin_until(lambda: 'saddle_planner' in dict(
+            probe.node.get_node_names_and_namespaces()), 20.0), process.output()
+        assert set_parameter(probe, 'mode', 'on_demand').successful   # unconfigured: taken
+        assert change_state(probe, Transition.TRANSITION_CONFIGURE)
+        refused = probe.call(Trigger, 'saddle_planner/step', Trigger.Request())
+        assert not refused.success and 'not active' in refused.message
+        assert change_state(probe, Transition.TRANSITION_ACTIVATE)
+        assert probe.spin_until(lambda: len(feet['left']) > 0, 10.0), process.output()
+        assert probe.call(Trigger, 'saddle_planner/step', Trigger.Request()).success
+        probe.spin_for(STEP_WAIT)
+        assert lifts(feet['left']) + lifts(feet['right']) == 1
+        assert process.stop() == 0, process.output()
+    finally:
+        process.stop()
+
+
+def test_steps_are_refused_in_continuous_mode(probe, tmp_path):
+    com = probe.subscribe('com_setpoint', PoseStamped)
+    process = PlannerProcess(tmp_path, probe.namespace, '-p', 'log.enabled:=false',
+                             '-p', 'initial_speed:=0.0', '-p', 'rate_hz:=200.0')
+    try:
+        assert probe.spin_until(lambda: len(com) > 0, 20.0), process.output()
+        refused = probe.call(Trigger, 'saddle_planner/step', Trigger.Request())
+        assert not refused.success and 'mode is continuous' in refused.message
+        assert process.stop() == 0, process.output()
+    finally:
+        process.stop()
