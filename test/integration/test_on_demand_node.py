@@ -158,6 +158,11 @@ def test_the_mode_is_set_before_configure_and_steps_need_an_active_node(probe, t
         assert probe.call(Trigger, 'saddle_planner/step', Trigger.Request()).success
         probe.spin_for(STEP_WAIT)
         assert lifts(feet['left']) + lifts(feet['right']) == 1
+        # Deactivating with the feet apart closes them first (a step), then stops setpoints.
+        assert change_state(probe, Transition.TRANSITION_DEACTIVATE)
+        probe.spin_for(0.3)
+        assert lifts(feet['left']) + lifts(feet['right']) == 2
+        assert feet['left'][-1][1].pose.position.x == feet['right'][-1][1].pose.position.x
         assert process.stop() == 0, process.output()
     finally:
         process.stop()
