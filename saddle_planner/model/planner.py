@@ -14,6 +14,7 @@ planner (on another thread, or at once in `StepPlanner.sample`) plans the one af
 
 from collections import OrderedDict
 from dataclasses import dataclass, field, replace
+import functools
 import math
 
 import numpy as np
@@ -23,7 +24,7 @@ from .gait import gait_parameters, GaitOptions
 from .legs import (evaluate_with_joints, JOINT_ANGLES, leg_angles, PELVIS_CENTRE,
                    ROW_WITH_JOINTS, STANDING_EVENTS, step_limits)
 from .step import (CHANNELS, COM_X, CYCLE, GaitEnd, LEFT, LEFT_X, LEFT_Y, RIGHT_X, RIGHT_Y,
-                   SPEED, STANDING, Step, StepStart, STRAIGHT)
+                   SPEED, STANDING, Step, StepShape, StepStart, STRAIGHT)
 from .subject import SubjectParameters
 
 ACCEPTED, CLAMPED, REJECTED = 'accepted', 'clamped', 'rejected'
@@ -62,6 +63,9 @@ class PlannerOptions:
     handover_margin: float = 0.0
     #: Plan the legs' joint angles and velocities too (rows of legs.ROW_WITH_JOINTS columns).
     joints: bool = True
+    #: From the subject's own per-side gait (0) to its symmetric mean (1): the per-side
+    #: differences planned are (1 - symmetry) times the subject's (docs/model.md, section 8).
+    symmetry: float = 0.0
 
     def __post_init__(self):
         for name in ('min_speed', 'max_speed'):
@@ -79,8 +83,19 @@ class PlannerOptions:
         if not (isinstance(self.handover_margin, float) and 0.0 <= self.handover_margin <= 1.0):
             raise ValueError(f'handover_margin: {self.handover_margin!r}; allowed: a float in '
                              f'[0, 1] s')
+        problem = symmetry_problem(self.symmetry)
+        if problem:
+            raise ValueError(problem)
         if self.first_support not in (LEFT, -LEFT):
             raise ValueError(f'first_support: {self.first_support!r}; allowed: 1 (left), -1')
+
+
+def symmetry_problem(value):
+    """Return what is wrong with `value` as a symmetry (a float in [0, 1]), or None."""
+    if isinstance(value, bool) or not isinstance(value, float) or not 0.0 <= value <= 1.0:
+        return (f'symmetry: {value!r}; allowed: a float in [0, 1] (0: the subject\'s own '
+                f'per-side gait, 1: its symmetric mean)')
+    return None
 
 
 @dataclass(frozen=True)
@@ -128,7 +143,7 @@ class PlannedStep:
     def _grid(cls, step, sample_rate, joints):
         start = step.start
         key = (step.subject, step.before, step.after, step.shape, start.support_side,
-               start.support_y, start.other_y, sample_rate, joints)
+               start.support_y, start.other_y, start.other_clearance, sample_rate, joints)
         grid = cls._grids.get(key)
         if grid is not None:
             cls._grids.move_to_end(key)
@@ -318,6 +333,24 @@ class StepPlanner:
             self._replan(when, self.options.handover_margin)
         return self.limit_notes
 
+    def set_symmetry(self, symmetry, now=None):
+        """
+        Blend the per-side gait toward symmetry (0: the subject's own, 1: symmetric).
+
+        It takes effect at the next step planned, as a command does (`now`: the change's time;
+        default the latest time the planner was told of). ValueError for a bad value.
+        """
+        problem = symmetry_problem(symmetry)
+        if problem:
+            raise ValueError(problem)
+        if symmetry == self.options.symmetry:
+            return
+        self.options = replace(self.options, symmetry=symmetry)
+        when = self._time if now is None else now
+        self._time = max(self._time, when)
+        if self.walking:
+            self._replan(when, self.options.handover_margin)
+
     # ---- commands --------------------------------------------------------------------
     def command(self, speed, now=None) -> CommandResult:
         """
@@ -439,7 +472,9 @@ class StepPlanner:
             side = self.options.first_support
             support_y = current.left_y if side == LEFT else current.right_y
             other_y = current.right_y if side == LEFT else current.left_y
-            start = StepStart(now, side, current.feet_x, support_y, other_y)
+            # The first swing is the other foot's: its own clearance (per side).
+            clearance = -side * self.subject.side_differences(self.options.symmetry)[2] / 2.0
+            start = StepStart(now, side, current.feet_x, support_y, other_y, clearance)
             step = self._reachable(start, current.stance, 0.0, min(target, launch),
                                    self.feasible.low)
             return PlannedStep(step, self.options.sample_rate, self.options.joints)
@@ -488,8 +523,43 @@ class StepPlanner:
         return Step(self.subject, start, before, after, self._shape(start, before, after))
 
     def _shape(self, start, before, after):
-        """Return the step's own parameters beyond its gaits (step.StepShape)."""
-        return STRAIGHT
+        """
+        Return the step's own parameters beyond its gaits (step.StepShape).
+
+        Per side (docs/model.md, section 8): the step landing side s is (1 + s a/2) times the
+        symmetric one; the support foot's toe-off gives its side's stance share; the support
+        foot lifts with its side's clearance; the landing foot strikes with its side's pitch.
+        """
+        length, stance, clearance, pitch = self.subject.side_differences(self.options.symmetry)
+        if not (length or stance or clearance or pitch):
+            return STRAIGHT
+        support = start.support_side
+        walking = before if after.standing else after
+        shift = (_toe_off_shift(self.subject, walking, support, length, stance)
+                 if length or stance else 0.0)
+        return StepShape(duration_scale=1.0 - support * length / 2.0, toe_off_shift=shift,
+                         lifting_clearance=support * clearance / 2.0,
+                         heel_strike_offset=-support * pitch / 2.0)
 
     def _gait(self, speed):
         return GaitEnd.walking(gait_parameters(self.subject, speed, self.options.gait))
+
+
+@functools.lru_cache(maxsize=256)
+def _toe_off_shift(subject, gait, support, length, stance):
+    """
+    Return the toe-off shift (share of the step) that gives the support foot its stance share.
+
+    In the steady per-side gait at `gait` (a GaitEnd) the support foot landed at the heel
+    strike of a step scaled 1 + support a/2 and stands until toe-off in this one, scaled
+    1 - support a/2; its stride is the two steps. Its stance share is to be the symmetric
+    gait's, (1 - u_HS + u_TO)/2, plus support * stance/2 (docs/model.md, section 8.2).
+    """
+    origin = StepStart(0.0, support, 0.0, 0.0, 0.0)
+    landed = Step(subject, replace(origin, support_side=-support), gait, gait,
+                  StepShape(duration_scale=1.0 + support * length / 2.0))
+    this = Step(subject, origin, gait, gait, StepShape(duration_scale=1.0 - support * length / 2.0))
+    share = (1.0 - gait.heel_strike_phase + gait.toe_off_phase) / 2.0 + support * stance / 2.0
+    toe_off = share * (landed.duration + this.duration) - landed.duration \
+        + landed.heel_strike_time
+    return (toe_off - this.toe_off_time) / this.duration

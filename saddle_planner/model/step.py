@@ -43,6 +43,12 @@ MID_SWING_PITCH_RATE = 2.2
 FOOT_FLAT = 0.12
 #: Share of the first swing half at which the heel-height target is checked (9 points).
 _HEEL_CHECK = np.linspace(0.1, 0.5, 9)
+#: Share of the landing swing half at which heel and toe are checked above the ground: to
+#: 0.999, since a cubic heel path that undershoots does so at its end, as (1 - s)^2 does.
+_LANDING_CHECK = np.concatenate((np.linspace(0.05, 0.95, 19), 1.0 - np.geomspace(0.04, 0.001, 8)))
+#: A shifted toe-off stays this share of the step after heel strike and before the step's end
+#: (the latter as feasibility asks of every gait: 5 % of the step to swing the foot level).
+TOE_OFF_MARGINS = (0.02, 0.05)
 
 # Gait phase codes (published as they are; see README).
 STANDING, DOUBLE_SUPPORT, LEFT_SUPPORT, RIGHT_SUPPORT = 0, 1, 2, 3
@@ -161,6 +167,18 @@ class StepShape:
     Step built without a shape is the one the model always planned.
     """
 
+    #: This step's duration over the one its gaits give (2 / (f0 + f1)): at the same speeds
+    #: its travel, the step length, scales with it (docs/model.md, section 8.1).
+    duration_scale: float = 1.0
+    #: The support foot's toe-off, moved later by this share of the step's duration (its
+    #: stance share; clamped between heel strike and the step's end, TOE_OFF_MARGINS).
+    toe_off_shift: float = 0.0
+    #: The support foot's toe clearance in the swing it starts here, minus the subject's (m);
+    #: the next step carries it for that foot's landing half (StepStart.other_clearance).
+    lifting_clearance: float = 0.0
+    #: The landing foot's heel-strike pitch (toe up) minus the gaits' (rad).
+    heel_strike_offset: float = 0.0
+
 
 STRAIGHT = StepShape()
 
@@ -174,6 +192,9 @@ class StepStart:
     support_x: float        # support foot CoR
     support_y: float
     other_y: float          # lateral position of the other foot at step start (its x = support_x)
+    #: The other foot's toe clearance in the swing it is in, minus the subject's (m): what it
+    #: lifted with (the step before's StepShape.lifting_clearance), so both halves agree.
+    other_clearance: float = 0.0
 
 
 class Step:
@@ -190,7 +211,11 @@ class Step:
         self.steady = before == after and shape == STRAIGHT
         walking = after if before.standing else before if after.standing else None
         f0, f1 = before.frequency, after.frequency
-        self.duration = 2.0 / (f0 + f1)
+        self.duration = 2.0 / (f0 + f1) * shape.duration_scale
+        #: The frequency added over the step as c smootherstep_rate(s), so that the phase
+        #: reaches 1 at the step's own duration (Hz; 0 unless the shape scales the duration).
+        self.extra_frequency = (1.0 / self.duration - (f0 + f1) / 2.0
+                                if shape.duration_scale != 1.0 else 0.0)
         self.travel = self.duration * (before.speed + after.speed) / 2.0
         self.landing_x = start.support_x + self.travel
 
@@ -203,6 +228,12 @@ class Step:
         self.heel_strike_phase, self.toe_off_phase = u_hs, u_to
         self.heel_strike_time = self._time_at_phase(u_hs)
         self.toe_off_time = self._time_at_phase(u_to)
+        if shape.toe_off_shift:
+            low, high = TOE_OFF_MARGINS
+            self.toe_off_time = min(max(
+                self.toe_off_time + shape.toe_off_shift * self.duration,
+                self.heel_strike_time + low * self.duration), (1.0 - high) * self.duration)
+            self.toe_off_phase = float(self._phase(self.toe_off_time)[0])
         w_hs = _smootherstep_scalar(self.heel_strike_time / self.duration)
         w_to = _smootherstep_scalar(self.toe_off_time / self.duration)
 
@@ -211,7 +242,10 @@ class Step:
                 return getattr(walking, name)
             return getattr(before, name) + (getattr(after, name) - getattr(before, name)) * weight
 
-        self.heel_strike_angle = blend('heel_strike_angle', w_hs)
+        self.heel_strike_angle = blend('heel_strike_angle', w_hs) + shape.heel_strike_offset
+        #: Toe clearances (m) of the landing foot's swing half and the support foot's.
+        self.landing_clearance = subject.swing_clearance + start.other_clearance
+        self.lifting_clearance = subject.swing_clearance + shape.lifting_clearance
         self.toe_off_angle = blend('toe_off_angle', w_to)
         landing_width = before.step_width + (after.step_width - before.step_width) * w_hs
         self.landing_y = -start.support_side * landing_width / 2.0
@@ -230,7 +264,7 @@ class Step:
             self.toe_off_time, self.heel_strike_time + FOOT_FLAT * 2.0 * self.duration))
         self._landing_swing = self._lifting_swing = None
         self._landing_pitch = self._landing_heel = self._lifting_pitch = None
-        self._lifting_lift = 0.0
+        self._lifting_lift = self._landing_lift = 0.0
         self._event_times = np.array([0.0, self.heel_strike_time, self.toe_off_time,
                                       self.duration])
 
@@ -239,12 +273,16 @@ class Step:
         """Step phase u(tau) in [0, 1] and du/dtau: the integrated blended frequency."""
         f0, f1, T = self.before.frequency, self.after.frequency, self.duration
         s = tau / T
-        return (f0 * tau + (f1 - f0) * T * smootherstep_integral(s),
-                f0 + (f1 - f0) * smootherstep(s))
+        u = f0 * tau + (f1 - f0) * T * smootherstep_integral(s)
+        rate = f0 + (f1 - f0) * smootherstep(s)
+        if self.extra_frequency:
+            u = u + self.extra_frequency * T * smootherstep(s)
+            rate = rate + self.extra_frequency * smootherstep_rate(s)
+        return u, rate
 
     def _time_at_phase(self, u_target):
         """Invert u(tau): closed form at constant frequency, else safeguarded Newton."""
-        if self.before.frequency == self.after.frequency:
+        if self.before.frequency == self.after.frequency and not self.extra_frequency:
             return u_target * self.duration
         low, high = 0.0, self.duration
         tau = u_target * self.duration
@@ -282,8 +320,7 @@ class Step:
             s = tau / T
             w, w_rate = smootherstep(s), smootherstep_rate(s) / T
             w_int = smootherstep_integral(s)
-            f0, f1 = before.frequency, after.frequency
-            u, u_rate = f0 * tau + (f1 - f0) * T * w_int, f0 + (f1 - f0) * w
+            u, u_rate = self._phase(tau)
             com[COM_X] = (self.start.support_x + before.speed * tau
                           + (after.speed - before.speed) * T * w_int)
             com[COM_VX] = before.speed + (after.speed - before.speed) * w
@@ -331,7 +368,6 @@ class Step:
         `ends`: the CoM rows at step start, heel strike, toe-off and step end.
         """
         start, d = self.start, self.subject.foot_cor_distance
-        clearance = self.subject.swing_clearance
         if self.kind != 'start':
             span = self.heel_strike_time
             (_, line), (rate0, rate1) = self._saddle_line(
@@ -341,8 +377,16 @@ class Step:
                                    -scale * rate1 * span)
             pitch, rate = self.before.mid_swing_pitch, self.before.mid_swing_pitch_rate
             self._landing_pitch = (pitch, rate * span, -self.heel_strike_angle, 0.0)
-            self._landing_heel = (clearance + 2.0 * d * math.sin(pitch),
+            self._landing_heel = (self.landing_clearance + 2.0 * d * math.sin(pitch),
                                   2.0 * d * math.cos(pitch) * rate * span, 0.0, 0.0)
+            # A cubic heel path that starts steeply (a long or low swing) would dip below the
+            # ground before heel strike: a lift 16 s^2 (1 - s)^2 (zero value and rate at both
+            # ends) keeps heel and toe above it (docs/model.md, section 8.3). Mostly 0.
+            check = _LANDING_CHECK
+            heel = hermite(check, *self._landing_heel)
+            lowest = np.minimum(heel, heel - 2.0 * d * np.sin(hermite(check, *self._landing_pitch)))
+            if lowest.min() < 0.0:
+                self._landing_lift = float(np.max(-lowest / (16.0 * (check * (1.0 - check)) ** 2)))
         if self.kind != 'stop':
             span = self.duration - self.toe_off_time
             push = self.toe_off_angle * PUSH_OFF_RATE / self.toe_off_time   # rad/s at toe-off
@@ -358,7 +402,8 @@ class Step:
             # heel (toe + 2 d sin pitch) up to the subject's peak heel height.
             check = _HEEL_CHECK
             pitch = hermite(check, *self._lifting_pitch)
-            heel = clearance * check * check * (3.0 - 2.0 * check) + 2.0 * d * np.sin(pitch)
+            heel = self.lifting_clearance * check * check * (3.0 - 2.0 * check) \
+                + 2.0 * d * np.sin(pitch)
             bump = 16.0 * (check * (1.0 - check)) ** 2
             self._lifting_lift = max(0.0, float(np.min(
                 (self.subject.swing_heel_height - heel) / bump)))
@@ -371,13 +416,13 @@ class Step:
         return (pivot_x + scale * (line - pivot_x) + fix_start * s * (1.0 - s) ** 2
                 + fix_end * s * s * (s - 1.0))
 
-    def _swing_from_ground(self, tau, t0, t1, start, end):
+    def _swing_from_ground(self, tau, t0, t1, start, end, clearance):
         """
         Swing fully between two ground poses (start and stop steps): eases and a lift.
 
         `start` and `end` are (x, y, z, pitch) with one end flat; the foot's lowest point (heel
         or toe, whichever the pitch puts lower) rises to the swing clearance and back, so that
-        neither goes below the ground. Returns four rows.
+        neither goes below the ground; `clearance` is this foot's (m). Returns four rows.
         """
         e = smootherstep((tau - t0) / (t1 - t0))
         rows = np.empty((4, tau.size))
@@ -387,7 +432,7 @@ class Step:
             # The first foot reaches forward late (e^4: zero rate at both ends), so that the
             # leg, under a CoM that has barely moved, is never asked to be longer than it is.
             rows[0] = start[0] + (end[0] - start[0]) * e ** 4
-        lowest = self.subject.swing_clearance * 16.0 * (e * (1.0 - e)) ** 2
+        lowest = clearance * 16.0 * (e * (1.0 - e)) ** 2
         rows[2] = lowest + self.subject.foot_cor_distance * np.abs(np.sin(rows[3]))
         return rows
 
@@ -398,7 +443,6 @@ class Step:
         `tau` must be sorted; `com` is what com(tau) returned for it.
         """
         start, d = self.start, self.subject.foot_cor_distance
-        clearance = self.subject.swing_clearance
         t_hs, t_to, t_lift, t_settle, T = (self.heel_strike_time, self.toe_off_time,
                                            self.lift_time, self.settle_time, self.duration)
         i_lift, i_hs, i_to, i_settle = np.searchsorted(tau, [t_lift, t_hs, t_to, t_settle])
@@ -420,15 +464,15 @@ class Step:
                 tau[late], t_to, t_settle, (self.toe_off_x, start.support_y,
                                             d * math.sin(self.toe_off_angle),
                                             self.toe_off_angle),
-                (self.landing_x, -self.landing_y, 0.0, 0.0))
+                (self.landing_x, -self.landing_y, 0.0, 0.0), self.lifting_clearance)
         else:
             s = (tau[late] - t_to) / (T - t_to)
             support[0, late] = self._saddle_swing(com[:, late], s, self.landing_x,
                                                   self.landing_y, start.support_y,
                                                   self._lifting_swing)
             pitch = hermite(s, *self._lifting_pitch)
-            toe = clearance * s * s * (3.0 - 2.0 * s) + self._lifting_lift * 16.0 * (
-                s * (1.0 - s)) ** 2
+            toe = (self.lifting_clearance * s * s * (3.0 - 2.0 * s)
+                   + self._lifting_lift * 16.0 * (s * (1.0 - s)) ** 2)
             support[2, late] = toe + d * np.sin(pitch)
             support[3, late] = pitch
 
@@ -438,7 +482,7 @@ class Step:
             other[:, swing] = self._swing_from_ground(
                 tau[swing], t_lift, t_hs, (start.support_x, start.other_y, 0.0, 0.0),
                 (self.heel_strike_x, self.landing_y, d * math.sin(self.heel_strike_angle),
-                 -self.heel_strike_angle))
+                 -self.heel_strike_angle), self.landing_clearance)
         else:
             s = tau[swing] / t_hs
             other[0, swing] = self._saddle_swing(com[:, swing], s, start.support_x,
@@ -447,6 +491,8 @@ class Step:
             other[1, swing] = start.other_y + (self.landing_y - start.other_y) * smootherstep(s)
             pitch = hermite(s, *self._landing_pitch)
             other[2, swing] = hermite(s, *self._landing_heel) - d * np.sin(pitch)
+            if self._landing_lift:
+                other[2, swing] += self._landing_lift * 16.0 * (s * (1.0 - s)) ** 2
             other[3, swing] = pitch
         i_flat = np.searchsorted(tau, self.foot_flat_time)
         rock = slice(i_hs, i_flat)
@@ -490,4 +536,4 @@ class Step:
         support_y = self.landing_y
         other_y = -self.landing_y if self.kind == 'stop' else self.start.support_y
         return StepStart(self.start.time + self.duration, -self.start.support_side,
-                         self.landing_x, support_y, other_y)
+                         self.landing_x, support_y, other_y, self.shape.lifting_clearance)

@@ -99,6 +99,9 @@ class SubjectKey:
     high: float = None
     #: Longest string accepted (characters).
     max_length: int = 128
+    #: May be left out of a subject file (then its default): the per-side keys, whose default
+    #: is the symmetric gait every subject file before them described.
+    optional: bool = False
 
     @property
     def description(self):
@@ -213,7 +216,28 @@ SUBJECT_KEYS = (
     *_range_of_motion('hip_abduction', -0.523599, 0.785398),
     *_range_of_motion('knee_flexion', -0.087266, 2.356194),
     *_range_of_motion('ankle_dorsiflexion', -0.872665, 0.436332),
+    # Per side (docs/model.md, section 8): each a left-minus-right difference about the
+    # symmetric laws above, 0 = symmetric; optional in a subject file. Ranges: beyond the
+    # asymmetries reported after stroke (step-length ratios up to about 1.4, stance-time ratios
+    # up to about 1.2: Patterson et al. 2010, Gait Posture 31:241) and inside what keeps the
+    # legs feasible (section 8; _check_geometry checks each side).
+    # The left-landing step is (1 + a/2) times the symmetric one, the right (1 - a/2).
+    SubjectKey('step_length_asymmetry', 0.0, 'a: left minus right step length, as a share of '
+               'the symmetric step (left step (1 + a/2) d_SL, right (1 - a/2) d_SL)', '',
+               -0.4, 0.4, optional=True),
+    # The left stance share is stance + s/2, the right stance - s/2 (shares of the cycle).
+    SubjectKey('stance_asymmetry', 0.0, 'left minus right stance share of the gait cycle', '',
+               -0.1, 0.1, optional=True),
+    # The left foot's toe clearance is swing_clearance + c/2, the right's swing_clearance - c/2.
+    SubjectKey('swing_clearance_asymmetry', 0.0, 'left minus right toe clearance at mid-swing',
+               'm', -0.02, 0.02, optional=True),
+    # The left heel-strike pitch is theta_MaxHS + p/2, the right's theta_MaxHS - p/2.
+    SubjectKey('heel_strike_angle_asymmetry', 0.0, 'left minus right heel-strike pitch '
+               '(toe up)', 'rad', -0.25, 0.25, optional=True),
 )
+#: The per-side keys (left minus right), in the order of SUBJECT_KEYS.
+SIDE_KEYS = ('step_length_asymmetry', 'stance_asymmetry', 'swing_clearance_asymmetry',
+             'heel_strike_angle_asymmetry')
 SUBJECT_KEY_BY_NAME = {key.name: key for key in SUBJECT_KEYS}
 
 
@@ -314,13 +338,22 @@ class SubjectParameters:
         """Peak heel height in swing (m)."""
         return self.swing_heel_height_ratio * self.body_height
 
+    def side_differences(self, symmetry: float = 0.0) -> tuple:
+        """
+        Return the per-side differences (left minus right, SIDE_KEYS' order) at `symmetry`.
+
+        symmetry 0: the subject's own; 1: none (its symmetric mean); between, (1 - symmetry)
+        times the subject's (docs/model.md, section 8).
+        """
+        return tuple((1.0 - symmetry) * getattr(self, name) for name in SIDE_KEYS)
+
     def as_dict(self) -> dict:
         """Return the parameters as a plain mapping (the form of a subject file)."""
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
     @classmethod
     def from_mapping(cls, values: dict, where: str = 'subject') -> 'SubjectParameters':
-        """Build from a complete mapping; every key is required and no other is allowed."""
+        """Build from a mapping: every key but the optional per-side ones is required."""
         if not isinstance(values, dict):
             raise SubjectError(
                 f'{where}: expected a mapping of subject parameters, got '
@@ -331,13 +364,16 @@ class SubjectParameters:
             raise SubjectError(
                 f'{where}.{unknown[0]}: unknown subject parameter (value {values[unknown[0]]!r}); '
                 f'allowed: {", ".join(allowed)}')
-        missing = [name for name in allowed if name not in values]
+        missing = [name for name in allowed if name not in values
+                   and not SUBJECT_KEY_BY_NAME[name].optional]
         if missing:
             raise SubjectError(
                 f'{where}.{missing[0]}: missing; a subject file must set every one of: '
-                f'{", ".join(allowed)}')
+                f'{", ".join(n for n in allowed if n not in SIDE_KEYS)} (the per-side keys '
+                f'may be left out: symmetric)')
         try:
-            return cls(**values)
+            return cls(**{**{name: SUBJECT_KEY_BY_NAME[name].default for name in allowed},
+                          **values})
         except SubjectError as error:
             raise SubjectError(f'{where}.{error}') from None
 
@@ -359,7 +395,8 @@ def _check_geometry(subject: SubjectParameters) -> None:
     checked = (SPEED_SPAN[0], subject.slow_walking_speed, PAPER_SPEEDS[1])
     for speed in checked:
         width = subject.step_width(speed)
-        length = subject.step_length(speed)
+        # Each side's: the shorter step, the larger heel-strike pitch, both stance shares.
+        length = subject.step_length(speed) * (1.0 - abs(subject.step_length_asymmetry) / 2.0)
         if width <= 0.0:
             raise SubjectError(
                 f'step_width_slope: the step width at {speed} m/s is {width:.4f} m; '
@@ -377,6 +414,13 @@ def _check_geometry(subject: SubjectParameters) -> None:
                 f'pendulum of {reach:.4f} m; allowed: (d_SW/2)^2 + d_xA^2 + d_zA^2 < L_P0^2')
         stance = subject.stance_fraction(speed)
         low, high = STANCE_FRACTION_BOUNDS
+        for side_stance in (stance + subject.stance_asymmetry / 2.0,
+                            stance - subject.stance_asymmetry / 2.0):
+            if not low < side_stance < high:
+                raise SubjectError(
+                    f'stance_asymmetry: {subject.stance_asymmetry!r} gives a stance share of '
+                    f'{side_stance:.4f} on one side at {speed} m/s; allowed: between {low} and '
+                    f'{high} on each side over {checked} m/s')
         if not low < stance < high:
             raise SubjectError(
                 f'stance_fraction_slope: the stance fraction at {speed} m/s is {stance:.4f}; '
@@ -389,15 +433,23 @@ def _check_geometry(subject: SubjectParameters) -> None:
                 f'toe_off_pitch_slope: the toe-off pitch at {speed} m/s is {pitch:.4f} rad; '
                 f'allowed: between {low:g} and {high:g} rad ({math.degrees(high):.0f} deg) '
                 f'over {checked} m/s')
-        if abs(subject.heel_strike_angle(speed)) >= HEEL_STRIKE_ANGLE_LIMIT:
+        if abs(subject.heel_strike_angle(speed)) + abs(
+                subject.heel_strike_angle_asymmetry) / 2.0 >= HEEL_STRIKE_ANGLE_LIMIT:
             raise SubjectError(
                 f'heel_strike_angle_slope: the heel-strike angle at {speed} m/s is '
                 f'{subject.heel_strike_angle(speed):.4f} rad; allowed: below pi/4')
+    lowest = subject.swing_clearance - abs(subject.swing_clearance_asymmetry) / 2.0
+    if lowest < POSITIVE:
+        raise SubjectError(
+            f'swing_clearance_asymmetry: {subject.swing_clearance_asymmetry!r} m leaves one '
+            f'side a toe clearance of {lowest:.4f} m; allowed: at least {POSITIVE} m on each '
+            f'side (|asymmetry| <= 2 (swing_clearance - {POSITIVE}))')
     heel_lift = subject.swing_heel_height
-    if heel_lift <= subject.swing_clearance + 2.0 * subject.foot_cor_distance * SWING_PITCH_SINE:
+    highest = subject.swing_clearance + abs(subject.swing_clearance_asymmetry) / 2.0
+    if heel_lift <= highest + 2.0 * subject.foot_cor_distance * SWING_PITCH_SINE:
         raise SubjectError(
             f'swing_heel_height_ratio: a peak heel height of {heel_lift:.4f} m does not clear the '
-            f'toe clearance {subject.swing_clearance!r} m plus a pitched foot; allowed: '
+            f'toe clearance {highest!r} m (the higher side) plus a pitched foot; allowed: '
             f'ratio * h > swing_clearance + {2.0 * SWING_PITCH_SINE:g} d')
 
 
