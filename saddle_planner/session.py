@@ -73,6 +73,9 @@ CMD_VEL = TopicSpec('cmd_vel', 'geometry_msgs/msg/Twist', 'in', COMMAND_QOS,
                     'as sent (logged as received)')
 APPLIED_COMMAND = TopicSpec('~/applied_command', 'std_msgs/msg/Float64', 'log', COMMAND_QOS,
                             'each speed the planner took, when it took it')
+APPLIED_SYMMETRY = TopicSpec('~/applied_symmetry', 'std_msgs/msg/Float64', 'log', COMMAND_QOS,
+                             'each symmetry the planner took (run-time parameter `symmetry`), '
+                             'when it took it')
 ACTIVATION = TopicSpec('~/activation', 'builtin_interfaces/msg/Time', 'log', LATCHED_QOS,
                        "each activation: the plan's time origin")
 JOINT_SETPOINTS = TopicSpec('joint_setpoints', 'sensor_msgs/msg/JointState', 'out', SETPOINT_QOS,
@@ -90,7 +93,7 @@ JOINT_TOPICS = (JOINT_SETPOINTS, PELVIS_SETPOINT, JOINT_TRAJECTORY)
 #: Poses published every tick that take QoS overrides: the setpoints, and the pelvis with joints.
 OVERRIDABLE = SETPOINTS + (PELVIS_SETPOINT,)
 TOPICS = SETPOINTS + (GAIT_PHASE, GAIT_CYCLE, PLANNED_PATH, GAIT_MARKERS, DIAGNOSTICS) + \
-    COMMANDS + (APPLIED_COMMAND, ACTIVATION) + JOINT_TOPICS
+    COMMANDS + (APPLIED_COMMAND, APPLIED_SYMMETRY, ACTIVATION) + JOINT_TOPICS
 LOGGED = tuple(topic for topic in TOPICS if topic.logged)
 
 

@@ -71,6 +71,9 @@ SPECS = [subject_spec(key) for key in SUBJECT_KEYS] + [
          'is refused', False, 0.0, 2.5),
     Spec('max_speed_change_per_step', 0.4, 'largest speed change from one step to the next '
          '(m/s)', False, 0.01, 2.0),
+    Spec('symmetry', 0.0, "per-side gait: 0.0 the subject's own (its subject.*_asymmetry "
+         'keys), 1.0 its symmetric mean, between a blend ((1 - symmetry) times each left-minus-'
+         'right difference); takes effect at the next step planned', False, 0.0, 1.0),
     Spec('command_timeout', 0.5, 'once a command has arrived, stop safely if none arrives for '
          'this long (s); 0 disables', False, 0.0, 60.0),
     Spec('max_command_rate', 200.0, 'commands per second accepted; more are dropped and '
@@ -235,7 +238,8 @@ def settings_from(values):
                                          else values['com_height_law'])),
         min_speed=values['min_speed'] or None, max_speed=values['max_speed'] or None,
         max_speed_change_per_step=values['max_speed_change_per_step'],
-        sample_rate=1000.0, handover_margin=HANDOVER_MARGIN, joints=values['joints.enabled'])
+        symmetry=values['symmetry'], sample_rate=1000.0, handover_margin=HANDOVER_MARGIN,
+        joints=values['joints.enabled'])
 
     def section(kind, prefix):
         return kind(**{name[len(prefix):]: value for name, value in values.items()

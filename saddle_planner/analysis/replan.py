@@ -46,7 +46,8 @@ def replan(path):
     except (ValueError, KeyError, TypeError) as error:
         raise BagReadError(f'{path}: the recorded parameters cannot be used: {error}') from None
     planner = StepPlanner(settings.subject, settings.planner)
-    topics = typed_topics(bag, (session.ACTIVATION, session.APPLIED_COMMAND) + POSES)
+    topics = typed_topics(bag, (session.ACTIVATION, session.APPLIED_COMMAND,
+                                session.APPLIED_SYMMETRY) + POSES)
     if not any(spec is session.ACTIVATION for spec, _ in topics.values()):
         raise BagReadError(f'{path}: no activation topic: not a saddle_planner session')
     worst = {spec.last_name: dict({'count': 0, 'position_m': 0.0},
@@ -62,6 +63,9 @@ def replan(path):
         elif spec is session.APPLIED_COMMAND:
             planner.command(message.data,
                             None if origin is None else (log_time - origin) * S_PER_NS)
+        elif spec is session.APPLIED_SYMMETRY:
+            planner.set_symmetry(message.data,
+                                 None if origin is None else (log_time - origin) * S_PER_NS)
         elif origin is not None:
             stamp = message.header.stamp.sec * NS_PER_S + message.header.stamp.nanosec
             row, _ = planner.sample((stamp - origin) * S_PER_NS)

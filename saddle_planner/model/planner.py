@@ -93,7 +93,7 @@ class PlannerOptions:
 def symmetry_problem(value):
     """Return what is wrong with `value` as a symmetry (a float in [0, 1]), or None."""
     if isinstance(value, bool) or not isinstance(value, float) or not 0.0 <= value <= 1.0:
-        return (f'symmetry: {value!r}; allowed: a float in [0, 1] (0: the subject\'s own '
+        return (f"symmetry: {value!r}; allowed: a float in [0, 1] (0: the subject's own "
                 f'per-side gait, 1: its symmetric mean)')
     return None
 
@@ -558,7 +558,8 @@ def _toe_off_shift(subject, gait, support, length, stance):
     origin = StepStart(0.0, support, 0.0, 0.0, 0.0)
     landed = Step(subject, replace(origin, support_side=-support), gait, gait,
                   StepShape(duration_scale=1.0 + support * length / 2.0))
-    this = Step(subject, origin, gait, gait, StepShape(duration_scale=1.0 - support * length / 2.0))
+    this = Step(subject, origin, gait, gait,
+                StepShape(duration_scale=1.0 - support * length / 2.0))
     share = (1.0 - gait.heel_strike_phase + gait.toe_off_phase) / 2.0 + support * stance / 2.0
     toe_off = share * (landed.duration + this.duration) - landed.duration \
         + landed.heel_strike_time

@@ -384,7 +384,8 @@ class Step:
             # ends) keeps heel and toe above it (docs/model.md, section 8.3). Mostly 0.
             check = _LANDING_CHECK
             heel = hermite(check, *self._landing_heel)
-            lowest = np.minimum(heel, heel - 2.0 * d * np.sin(hermite(check, *self._landing_pitch)))
+            toe = heel - 2.0 * d * np.sin(hermite(check, *self._landing_pitch))
+            lowest = np.minimum(heel, toe)
             if lowest.min() < 0.0:
                 self._landing_lift = float(np.max(-lowest / (16.0 * (check * (1.0 - check)) ** 2)))
         if self.kind != 'stop':

@@ -13,6 +13,8 @@ from ..settings import check_value, SPEC_BY_NAME
 
 #: Run-time parameters the planner itself applies (StepPlanner.set_limits).
 SPEED_LIMITS = ('min_speed', 'max_speed', 'max_speed_change_per_step')
+#: The run-time parameter the planner takes for its per-side gait (StepPlanner.set_symmetry).
+SYMMETRY = 'symmetry'
 DIAGNOSTICS = 'diagnostics.'
 
 
@@ -23,6 +25,7 @@ class Routed:
     limits: dict = field(default_factory=dict)        # SPEED_LIMITS
     diagnostics: dict = field(default_factory=dict)   # DiagnosticsOptions fields
     settings: dict = field(default_factory=dict)      # Settings fields
+    symmetry: float = None                            # SYMMETRY's new value, if changed
 
 
 def route(changes):
@@ -41,6 +44,8 @@ def route(changes):
             raise ValueError(f'{name}: {problem}')
         if name in SPEED_LIMITS:
             routed.limits[name] = value
+        elif name == SYMMETRY:
+            routed.symmetry = value
         elif name.startswith(DIAGNOSTICS):
             routed.diagnostics[name[len(DIAGNOSTICS):]] = value
         else:

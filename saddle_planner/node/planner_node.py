@@ -23,6 +23,7 @@ import threading
 
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
+from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
 from . import housekeeping, parameter_routing, realtime, status
@@ -331,6 +332,16 @@ class PlannerNode(LifecycleNode):
               end='\r' if sys.stdout.isatty() else '\n', flush=True)
 
     # ---- parameters at run time ------------------------------------------------------
+    def _set_symmetry(self, value):
+        """Give the planner a new symmetry (next step planned) and log it for `gait replan`."""
+        with self._plan_lock:
+            before = self.planner.plan
+            now_ns = self._now_ns()
+            self.planner.set_symmetry(value, self._run.plan_time(now_ns) if self._run else None)
+            self._entities[session.APPLIED_SYMMETRY].publish_and_log(Float64(data=value), now_ns)
+        if self.planner.plan is not before:
+            self._publish_trajectory()
+
     def _on_set_parameters(self, parameters):
         try:
             routed = parameter_routing.route((p.name, p.value) for p in parameters)
@@ -342,6 +353,8 @@ class PlannerNode(LifecycleNode):
                         now=self._run.plan_time(self._now_ns()) if self._run else None)
                 for note in notes:
                     self.get_logger().warning(note)
+            if routed.symmetry is not None and self.planner is not None:
+                self._set_symmetry(routed.symmetry)
         except ValueError as error:
             return SetParametersResult(successful=False, reason=str(error))
         if self.settings is not None:

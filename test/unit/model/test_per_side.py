@@ -9,8 +9,8 @@ from saddle_planner.model.step import (foot_contacts, LEFT, LEFT_PITCH, LEFT_X, 
                                        RIGHT_PITCH, RIGHT_X, RIGHT_Z, STRAIGHT)
 from saddle_planner.model.subject import SIDE_KEYS, SUBJECT_KEY_BY_NAME
 
-ASYMMETRIC = dict(step_length_asymmetry=0.3, stance_asymmetry=0.06,
-                  swing_clearance_asymmetry=0.008, heel_strike_angle_asymmetry=0.1)
+ASYMMETRIC = {'step_length_asymmetry': 0.3, 'stance_asymmetry': 0.06,
+              'swing_clearance_asymmetry': 0.008, 'heel_strike_angle_asymmetry': 0.1}
 #: Columns of each side: x, z, pitch.
 SIDE_COLUMNS = {LEFT: (LEFT_X, LEFT_Z, LEFT_PITCH), -LEFT: (RIGHT_X, RIGHT_Z, RIGHT_PITCH)}
 
