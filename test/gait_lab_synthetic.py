@@ -2,17 +2,13 @@
 
 from conftest import TALL_SUBJECT
 import numpy as np
-from saddle_planner.model.step import (COM_X, COM_Y, COM_Z, LEFT_PITCH, LEFT_X, LEFT_Y, LEFT_Z,
-                                       RIGHT_PITCH, RIGHT_X, RIGHT_Y, RIGHT_Z)
+from saddle_planner.gaitlab.synthetic import markers_of, walked_rows
 from saddle_planner.model.stride import sample_steps, steady_steps
 from saddle_planner.parameter_file import load_subject_file
 
-ISB = {'left_heel': 'L_FCC', 'right_heel': 'R_FCC', 'left_toe': 'L_FM2', 'right_toe': 'R_FM2'}
-PIG = {'left_heel': 'LHEE', 'right_heel': 'RHEE', 'left_toe': 'LTOE', 'right_toe': 'RTOE'}
 #: The subject and the speeds (m/s) of synthetic_trials.
 TALL = load_subject_file(TALL_SUBJECT)
 SYNTHETIC_SPEEDS = (0.9, 1.3, 1.7)
-PELVIS = {'isb': ('L_IAS', 'R_IAS', 'L_IPS', 'R_IPS'), 'pig': ('LASI', 'RASI', 'LPSI', 'RPSI')}
 
 
 def planned_markers(subject, speed, steps=8, rate=100.0, noise=0.001, seed=0, names='isb'):
@@ -21,24 +17,19 @@ def planned_markers(subject, speed, steps=8, rate=100.0, noise=0.001, seed=0, na
     end = plan[-1].start.time + plan[-1].duration
     time = np.arange(0.0, end, 1.0 / rate)
     values, _ = sample_steps(plan, time)
-    d = subject.foot_cor_distance
-    roles = ISB if names == 'isb' else PIG
-    markers = {}
-    for side, (x, y, z, pitch) in (('left', (LEFT_X, LEFT_Y, LEFT_Z, LEFT_PITCH)),
-                                   ('right', (RIGHT_X, RIGHT_Y, RIGHT_Z, RIGHT_PITCH))):
-        p = values[:, pitch]
-        normal = np.stack([np.sin(p), np.zeros_like(p), np.cos(p)], axis=1)
-        cor = values[:, [x, y, z]]
-        along = np.stack([np.cos(p), np.zeros_like(p), -np.sin(p)], axis=1)
-        markers[roles[f'{side}_heel']] = cor - d * along + 0.025 * normal
-        markers[roles[f'{side}_toe']] = cor + d * along + 0.015 * normal
-    com = values[:, [COM_X, COM_Y, COM_Z]]
-    for name, offset in zip(PELVIS[names], ((0.1, 0.12, 0.0), (0.1, -0.12, 0.0),
-                                            (-0.08, 0.05, 0.02), (-0.08, -0.05, 0.02))):
-        markers[name] = com + np.array(offset)
+    return time, noisy(markers_of(subject, values, names), noise, seed)
+
+
+def walked_markers(subject, speed, steps=8, rate=100.0, noise=0.001, seed=0, symmetry=0.0):
+    """Markers of the planner's own steady walk at `speed` (its per-side gait, at `symmetry`)."""
+    time, values = walked_rows(subject, speed, steps, rate, symmetry)
+    return time, noisy(markers_of(subject, values), noise, seed)
+
+
+def noisy(markers, noise, seed):
+    """Return the markers with Gaussian noise of SD `noise` (m)."""
     rng = np.random.default_rng(seed)
-    markers = {k: v + rng.normal(0.0, noise, v.shape) for k, v in markers.items()}
-    return time, markers
+    return {k: v + rng.normal(0.0, noise, v.shape) for k, v in markers.items()}
 
 
 def write_trc(path, time, markers, direction=1.0, units='mm'):

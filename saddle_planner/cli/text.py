@@ -79,6 +79,18 @@ def fit_lines(fit, out):
                f'{regression.intercept:.5g}'
                f'{" (slope kept)" if not regression.slope_fitted else ""}'
                + (f'; {quality}' if quality else ''))
+    symmetry = fit.as_dict()['symmetry']
+    if symmetry:
+        for side in ('left', 'right'):
+            means = symmetry['measured'][side]
+            yield (f'{side}: step {means["step_length"]:.3f} m, stance '
+                   f'{100 * means["stance_fraction"]:.1f} % ({means["stance_time"]:.3f} s), heel '
+                   f'strike {math.degrees(means["heel_strike_angle"]):.1f} deg, toe clearance '
+                   f'{1000 * means["toe_clearance"]:.1f} mm')
+        for name, label in (('step_length_ratio', 'step-length'),
+                            ('stance_time_ratio', 'stance-time')):
+            yield (f'{label} symmetry ratio ({symmetry["convention"]}): measured '
+                   f'{symmetry["measured"][name]:.3f}, planned {symmetry["planned"][name]:.3f}')
     for note in fit.notes:
         yield f'note: {note}'
     yield (f'wrote {out} ({subject.name}, h = {subject.body_height} m); feasible '

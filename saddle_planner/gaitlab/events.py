@@ -14,7 +14,7 @@ import numpy as np
 from scipy.signal import butter, filtfilt, find_peaks
 
 from .markers import GaitLabError, UNIT_NAMES, UNITS
-from .measurement import Measurement
+from .measurement import Measurement, SideMeasures
 
 #: Marker names recognised out of the box: ISB (as in Schreiber & Moissenet 2019) and Vicon
 #: Plug-in Gait. Each role lists candidates in order of preference.
@@ -43,6 +43,11 @@ TOE_CONTACT_SPEED = 0.6
 REFINE_WINDOW = 0.12
 #: Window before and after heel strike in which the heel-strike pitch is the largest (s).
 HEEL_STRIKE_WINDOW = (0.1, 0.1)
+#: The share of each swing (toe-off to heel strike) in which the toe marker's lowest point is
+#: its clearance: about mid-swing, where people's minimum toe clearance falls (and the model's,
+#: docs/model.md section 5), away from lift-off and landing.
+CLEARANCE_SPAN = (0.25, 0.75)
+SIDES = ('left', 'right')
 #: A person's pelvis markers sit above the heel markers by this share of the body height, and
 #: the heel and toe markers of a foot are this far apart (the bundled trials: 0.49-0.53 h and
 #: 0.10-0.12 h). Wide, to take crouched gait and other marker sets, yet a tenth of any unit
@@ -209,8 +214,8 @@ def analyse(trial, chosen=None, belt_speed=None, height=None) -> Measurement:
     ahead = {role: (get[role][:, forward] - pelvis[:, forward]) * direction
              for role in ('left_heel', 'right_heel', 'left_toe', 'right_toe')}
     distance = int(MIN_STRIDE * rate * 0.8)
-    events, pitch, foot_lengths = {}, {}, []
-    for side in ('left', 'right'):
+    events, pitch, foot_lengths, toe_height = {}, {}, [], {}
+    for side in SIDES:
         heel, toe = get[f'{side}_heel'], get[f'{side}_toe']
         strikes, _ = find_peaks(ahead[f'{side}_heel'], distance=distance)
         offs, _ = find_peaks(-ahead[f'{side}_toe'], distance=distance)
@@ -241,19 +246,34 @@ def analyse(trial, chosen=None, belt_speed=None, height=None) -> Measurement:
             raise GaitLabError(f'{trial.path}: the {side} foot is never flat on the ground')
         pitch[side] = angle - np.median(angle[still])
         foot_lengths.append(float(np.median(np.hypot(along[still], rise[still]))))
+        toe_height[side] = (toe[:, up] - np.median(toe[still, up])) * up_sign
     strides, stance, angles = [], [], []
-    for side in ('left', 'right'):
+    per_side = {side: {'stance': [], 'stance_time': [], 'angles': [], 'clearance': [],
+                       'lengths': []} for side in SIDES}
+    for side in SIDES:
         strikes, offs = events[f'{side}_strike'], events[f'{side}_off']
+        mine = per_side[side]
         for a, b in zip(strikes, strikes[1:]):
             inside = offs[(offs > a) & (offs < b)]
             if len(inside):
                 strides.append(b - a)
                 stance.append((inside[0] - a) / (b - a))
+                mine['stance'].append(stance[-1])
+                mine['stance_time'].append(inside[0] - a)
         for when in strikes:
             # theta_MaxHS: the most toe-up pitch about the heel strike (people reach it just
             # before contact, the planner at contact).
             near = (t >= when - HEEL_STRIKE_WINDOW[0]) & (t <= when + HEEL_STRIKE_WINDOW[1])
             angles.append(float(pitch[side][near].max()))
+            mine['angles'].append(angles[-1])
+        for off in offs:
+            later = strikes[strikes > off]
+            if len(later):
+                span = later[0] - off
+                middle = (t >= off + CLEARANCE_SPAN[0] * span) & \
+                    (t <= off + CLEARANCE_SPAN[1] * span)
+                if middle.any():
+                    mine['clearance'].append(float(toe_height[side][middle].min()))
     sequence = sorted([(when, 'left') for when in events['left_strike']]
                       + [(when, 'right') for when in events['right_strike']])
     lengths, widths, step_times = [], [], []
@@ -265,6 +285,7 @@ def analyse(trial, chosen=None, belt_speed=None, height=None) -> Measurement:
         i, j = (int(round((when - t[0]) * rate)) for when in (t1, t0))
         lead, trail = get[f'{side1}_heel'][i], get[f'{side0}_heel'][j]
         lengths.append(float((lead[forward] - trail[forward]) * direction))
+        per_side[side1]['lengths'].append(lengths[-1])
         widths.append(float(abs(lead[side_axis] - trail[side_axis])))
         step_times.append(t1 - t0)
     if lengths and not treadmill and belt_speed is None:
@@ -285,4 +306,22 @@ def analyse(trial, chosen=None, belt_speed=None, height=None) -> Measurement:
         stance_fraction=float(np.mean(stance)), cadence=float(60.0 / np.mean(step_times)),
         foot_length=float(np.mean(foot_lengths)), strides=len(strides), steps=len(lengths),
         events={k: [float(x) for x in v] for k, v in events.items()},
-        filled={k: v for k, v in trial.filled.items() if v > 0})
+        filled={k: v for k, v in trial.filled.items() if v > 0},
+        sides=_side_means(per_side))
+
+
+def _side_means(per_side):
+    """
+    Return {side: SideMeasures} of the per-side lists; None if a side lacks a measure.
+
+    A side's step is the one that lands its foot (its heel ahead of the other's), its stance
+    from its heel strike to its toe-off, its clearance the toe marker's lowest point in the
+    middle of its swing above where it stands flat.
+    """
+    if not all(all(values.values()) for values in per_side.values()):
+        return None
+    return {side: SideMeasures(
+        step_length=float(np.mean(v['lengths'])), stance_fraction=float(np.mean(v['stance'])),
+        stance_time=float(np.mean(v['stance_time'])),
+        heel_strike_angle=float(np.mean(v['angles'])),
+        toe_clearance=float(np.mean(v['clearance']))) for side, v in per_side.items()}

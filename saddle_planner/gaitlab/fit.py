@@ -21,8 +21,8 @@ import math
 import numpy as np
 
 from .markers import GaitLabError
-from ..model.subject import (PAPER_SPEEDS, SPEED_SPAN, SUBJECT_KEY_BY_NAME, SubjectError,
-                             SubjectParameters)
+from ..model.subject import (PAPER_SPEEDS, SIDE_KEYS, SPEED_SPAN, SUBJECT_KEY_BY_NAME,
+                             SubjectError, SubjectParameters)
 
 #: The paper's subject's height (m); scaling starts from it.
 REFERENCE_HEIGHT = SubjectParameters().body_height
@@ -219,6 +219,141 @@ def _fit_stance(speeds, stances, values, notes):
     return slope, intercept, fitted, r2, sd
 
 
+#: Each per-side key from a trial's two SideMeasures (left, right): the left-minus-right
+#: difference the planner walks (docs/model.md, section 8), the step length's as a share of
+#: the mean step, so that the symmetric law (the mean) times 1 +- a/2 gives each side's.
+SIDE_DIFFERENCES = {
+    'step_length_asymmetry': lambda l, r: 2.0 * (l.step_length - r.step_length)
+    / (l.step_length + r.step_length),
+    'stance_asymmetry': lambda l, r: l.stance_fraction - r.stance_fraction,
+    'swing_clearance_asymmetry': lambda l, r: l.toe_clearance - r.toe_clearance,
+    'heel_strike_angle_asymmetry': lambda l, r: l.heel_strike_angle - r.heel_strike_angle,
+}
+
+
+def _side_differences(sided):
+    """Return {per-side key: mean left-minus-right difference} of trials' SideMeasures."""
+    return {name: float(np.mean([SIDE_DIFFERENCES[name](s['left'], s['right']) for s in sided]))
+            for name in SIDE_KEYS}
+
+
+def _within(name, value, notes):
+    """Return `value` clamped into its key's range (saying so in `notes` if it was not)."""
+    key = SUBJECT_KEY_BY_NAME[name]
+    clamped = min(max(value, key.low), key.high)
+    if clamped != value:
+        notes.append(f'{name}: the trials give {value:.4g}, clamped to {clamped:g} '
+                     f'(allowed {key.low:g} to {key.high:g})')
+    return clamped
+
+
+def _symmetric(trial, measure):
+    """
+    Return a trial's measure for the symmetric laws: the mean of its two sides where it has
+    them (a trial of 4 left and 3 right steps would lean to the left's), else its mean.
+    """
+    if trial.sides and measure in ('step_length', 'stance_fraction', 'heel_strike_angle'):
+        return (getattr(trial.sides['left'], measure)
+                + getattr(trial.sides['right'], measure)) / 2.0
+    return getattr(trial, measure)
+
+
+def _fit_sides(trials, values, notes):
+    """
+    Set the per-side keys in `values` to the mean difference over the trials that give sides.
+
+    The symmetric laws are fitted to the means of both sides (every step and stride), so each
+    side is the law plus or minus half its difference. A difference beyond its key's range is
+    clamped to it, with a note. Trials without sides (a parameter CSV) leave the keys at 0.
+    """
+    sided = [trial.sides for trial in trials if trial.sides]
+    if not sided:
+        notes.append('per side: no trial gives each side (marker trials do): symmetric')
+        return
+    for name, value in _side_differences(sided).items():
+        values[name] = _within(name, value, notes)
+
+
+#: Rounds of the per-side correction by synthesis (_corrected_sides): the detector's bias on
+#: the model changes little with the keys, so two rounds settle it (measured: the second
+#: moves the stance difference by under 0.001).
+SIDE_ROUNDS = 2
+
+
+def _corrected_sides(subject, trials, notes):
+    """
+    Return `subject` with each per-side key corrected for what the event detector adds to it.
+
+    The events of a trial are found by markers (Zeni et al. 2008 and a speed refinement), and
+    how late they come depends on how each foot moves: in the model a foot that stands longer
+    lifts off faster, so the detector sees about 60 % of a stance difference. So the fitted
+    subject's own walk at each trial's speed is made a marker trial (synthetic.py) and analysed
+    the same way; what the detector measures there beyond the subject's keys is its bias, and
+    it is taken off the trials' differences. A subject whose walk cannot be made or measured
+    at a trial's speed keeps the uncorrected keys, with a note.
+    """
+    from dataclasses import replace
+
+    from .events import analyse
+    from .synthetic import walked_trial
+    from ..model.gait import InfeasibleGait
+    sided = [trial for trial in trials if trial.sides]
+    if not sided:
+        return subject
+    measured = _side_differences([trial.sides for trial in sided])
+    for _ in range(SIDE_ROUNDS):
+        try:
+            model = _side_differences([analyse(walked_trial(subject, trial.speed)).sides
+                                       for trial in sided])
+        except (GaitLabError, InfeasibleGait, ValueError, TypeError) as error:
+            notes.append(f'per side: the differences are not corrected for the event '
+                         f"detector's bias (the fitted subject's own walk: {error})")
+            return subject
+        corrected = {name: measured[name] - (model[name] - getattr(subject, name))
+                     for name in SIDE_KEYS}
+        subject = replace(subject, **{name: _within(name, value, [])
+                                      for name, value in corrected.items()})
+    notes.append('per side: ' + ', '.join(
+        f'{name} {getattr(subject, name):.4g} (the trials give {measured[name]:.4g})'
+        for name in SIDE_KEYS) + "; corrected for the event detector's bias on the model's "
+        'own walk (docs/model.md, section 8)')
+    return subject
+
+
+def symmetry_indices(trials, subject):
+    """
+    Return the symmetry ratios, left over right, of the trials and of `subject`; None: no sides.
+
+    The symmetry ratio of Patterson et al. 2010 (Gait Posture 31:241-246, "Evaluation of gait
+    symmetry after stroke"): one side's value over the other's, here always left / right
+    (1 = symmetric; above 1 the left's is larger; with a known paretic side, paretic /
+    non-paretic is this ratio or its inverse). Step length: the mean length of the steps that
+    land each foot; stance time: each foot's mean heel strike to toe-off (s).
+
+    `measured`: the trials' (each side's means too); `planned`: what the fitted subject walks
+    at the trials' speeds, (1 + a/2) / (1 - a/2) and the mean of (stance(v) + s/2) /
+    (stance(v) - s/2) (both sides' strides are the same, so the stance times' ratio is the
+    stance shares').
+    """
+    sided = [trial for trial in trials if trial.sides]
+    if not sided:
+        return None
+    means = {side: {name: float(np.mean([getattr(t.sides[side], name) for t in sided]))
+                    for name in ('step_length', 'stance_fraction', 'stance_time',
+                                 'heel_strike_angle', 'toe_clearance')}
+             for side in ('left', 'right')}
+    left, right = means['left'], means['right']
+    a, s = subject.step_length_asymmetry, subject.stance_asymmetry
+    stances = [subject.stance_fraction(trial.speed) for trial in sided]
+    return {'convention': 'left / right (symmetry ratio, Patterson et al. 2010)',
+            'measured': {'step_length_ratio': left['step_length'] / right['step_length'],
+                         'stance_time_ratio': left['stance_time'] / right['stance_time'],
+                         'trials': len(sided), **means},
+            'planned': {'step_length_ratio': (1.0 + a / 2.0) / (1.0 - a / 2.0),
+                        'stance_time_ratio': float(np.mean(
+                            [(v + s / 2.0) / (v - s / 2.0) for v in stances]))}}
+
+
 def fit_subject(trials, height, name='fitted_subject', foot_from_markers=True):
     """
     Fit a subject to per-trial Measurements (their speed and the measures they hold).
@@ -235,7 +370,7 @@ def fit_subject(trials, height, name='fitted_subject', foot_from_markers=True):
     regressions = {}
     speeds = [trial.speed for trial in trials]
     for prefix, measure in REGRESSIONS.items():
-        pairs = [(trial.speed, getattr(trial, measure)) for trial in trials
+        pairs = [(trial.speed, _symmetric(trial, measure)) for trial in trials
                  if getattr(trial, measure) is not None]
         if not pairs:
             notes.append(f"{prefix}: no trial measures it; kept the height-scaled default's line")
@@ -274,6 +409,7 @@ def fit_subject(trials, height, name='fitted_subject', foot_from_markers=True):
             notes.append(f'{prefix}: trials at one speed only ({min(p[0] for p in pairs):.2f}-'
                          f'{max(p[0] for p in pairs):.2f} m/s): slope kept at the height-scaled '
                          f"default's {slope:.5g}, intercept fitted")
+    _fit_sides(trials, values, notes)
     lengths = [trial.foot_length for trial in trials if trial.foot_length]
     if foot_from_markers and lengths:
         # Heel to 2nd metatarsal head is the model's 2 d (docs/fitting.md).
@@ -285,7 +421,7 @@ def fit_subject(trials, height, name='fitted_subject', foot_from_markers=True):
     except SubjectError as error:
         raise GaitLabError(f'the fit makes a subject that cannot walk: {error} (speeds '
                            f'{min(speeds):.2f}-{max(speeds):.2f} m/s)') from None
-    return subject, regressions, notes
+    return _corrected_sides(subject, trials, notes), regressions, notes
 
 
 def _comment(text):

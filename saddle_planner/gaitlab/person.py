@@ -10,7 +10,7 @@ subject cannot walk, which limit of the model stops it.
 from dataclasses import dataclass
 
 from .events import analyse, parse_marker_option
-from .fit import fit_subject, scale_to_height, subject_yaml
+from .fit import fit_subject, scale_to_height, subject_yaml, symmetry_indices
 from .markers import GaitLabError, read_markers
 from .parameters_csv import read_parameters
 from ..model.feasibility import feasible_speed_range, FeasibleRange, gait_feasibility
@@ -55,6 +55,7 @@ class PersonFit:
         return {'subject': self.subject.as_dict(),
                 'regressions': {k: vars(r) for k, r in self.regressions.items()},
                 'trials': [trial.as_dict() for trial in self.trials], 'notes': self.notes,
+                'symmetry': symmetry_indices(self.trials, self.subject),
                 'feasible_speed_range': [self.feasible.low, self.feasible.high]}
 
 
