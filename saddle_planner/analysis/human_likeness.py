@@ -15,9 +15,12 @@ import numpy as np
 from ..model.feasibility import gait_feasibility
 from ..model.gait import GaitOptions
 from ..model.legs import ANKLE_DORSIFLEXION, HIP_FLEXION, JOINT_ANGLES, KNEE_FLEXION, sample_joints
-from ..model.step import (COM_VZ, COM_X, COM_Y, COM_Z, foot_contacts, LEFT_PITCH, LEFT_X,
-                          LEFT_Z)
+from ..model.legs import JOINTS
+from ..model.planner import PlannerOptions, walked_steps
+from ..model.step import (COM_VZ, COM_Y, COM_Z, foot_contacts, LEFT, LEFT_PITCH, LEFT_X, LEFT_Z,
+                          RIGHT_PITCH, RIGHT_X, RIGHT_Z)
 from ..model.stride import steady_steps
+from ..model.subject import SIDE_KEYS
 from ..norms import load_norms
 
 #: Samples per second of the measuring walk.
@@ -43,23 +46,36 @@ def _falling(flags):
     return np.flatnonzero(flags[:-1] & ~flags[1:]) + 1
 
 
-def measure_gait(subject, speed, options=GaitOptions()) -> MeasuredGait:
-    """Measure the steady gait at `speed` over one left gait cycle (heel strike to heel strike)."""
-    steps = steady_steps(subject, speed, 6, options)
-    end = steps[-1].start.time + steps[-1].duration
-    times = np.arange(0.0, end, 1.0 / RATE)
+def measure_gait(subject, speed, options=GaitOptions(), side=LEFT) -> MeasuredGait:
+    """
+    Measure the steady gait at `speed` over one gait cycle of the `side` leg (LEFT or -LEFT).
+
+    A subject with per-side keys is measured on the planner's own walk (model.planner.
+    walked_steps, each side its own); a symmetric one on repeated steady steps.
+    """
+    if any(getattr(subject, name) for name in SIDE_KEYS):
+        steps = walked_steps(subject, speed, 6, PlannerOptions(gait=options))
+    else:
+        steps = steady_steps(subject, speed, 6, options)
+    start, end = steps[0].start.time, steps[-1].start.time + steps[-1].duration
+    times = start + np.arange(0.0, end - start, 1.0 / RATE)
     values, phase = sample_joints(steps, times)
-    left_down, right_down = foot_contacts(phase)
-    strikes = _rising(left_down)
+    down, other_down = foot_contacts(phase)[::side]
+    strikes = _rising(down)
     a, b = strikes[0], strikes[1]
-    offs = _falling(left_down)
+    offs = _falling(down)
     off = offs[(offs > a) & (offs < b)][0]
     cycle = slice(a, b + 1)
     period = times[b] - times[a]
     d = subject.foot_cor_distance
-    pitch = values[:, LEFT_PITCH]
-    heel_z = values[:, LEFT_Z] + d * np.sin(pitch)
-    toe_z = values[:, LEFT_Z] - d * np.sin(pitch)
+    x_column, z_column, pitch_column = ((LEFT_X, LEFT_Z, LEFT_PITCH) if side == LEFT
+                                        else (RIGHT_X, RIGHT_Z, RIGHT_PITCH))
+    pitch = values[:, pitch_column]
+    heel_z = values[:, z_column] + d * np.sin(pitch)
+    toe_z = values[:, z_column] - d * np.sin(pitch)
+    # The step that lands this foot: its travel is this side's step length.
+    landing = next(step for step in steps if -step.start.support_side == side
+                   and step.start.time + step.heel_strike_time >= times[a])
     swing = slice(off, b + 1)
     swing_pct = (times[swing] - times[off]) / (times[b] - times[off]) * 100.0
     middle = (swing_pct > 25.0) & (swing_pct < 75.0)
@@ -70,10 +86,10 @@ def measure_gait(subject, speed, options=GaitOptions()) -> MeasuredGait:
     acc = acceleration[cycle]
     scalars = {
         'stance_pct': (times[off] - times[a]) / period * 100.0,
-        'double_support_pct': float(np.mean(left_down[a:b] & right_down[a:b]) * 100.0),
+        'double_support_pct': float(np.mean(down[a:b] & other_down[a:b]) * 100.0),
         'swing_time': times[b] - times[off],
         'cadence': 120.0 / period,
-        'step_length': (values[b, COM_X] - values[a, COM_X]) / 2.0,
+        'step_length': landing.travel,
         'com_z_ptp': z_ptp,
         'com_y_ptp': float(np.ptp(com_y)),
         'toe_off_pitch': math.degrees(pitch[off - 1]),
@@ -88,18 +104,19 @@ def measure_gait(subject, speed, options=GaitOptions()) -> MeasuredGait:
     cycle_x = np.linspace(0.0, 100.0, CYCLE_POINTS)
     swing_x = np.linspace(0.0, 100.0, SWING_POINTS)
     cycle_pct = (times[cycle] - times[a]) / period * 100.0
-    forward = values[swing, LEFT_X]
+    forward = values[swing, x_column]
     travel = (forward - forward[0]) / (forward[-1] - forward[0]) * 100.0
     curves = {
         'pitch_curve': (cycle_x, np.degrees(np.interp(cycle_x, cycle_pct, pitch[cycle]))),
         'heel_curve': (swing_x, np.interp(swing_x, swing_pct, heel_z[swing])),
         'toe_curve': (swing_x, np.interp(swing_x, swing_pct, toe_z[swing])),
-        'path_curve': (swing_x, np.interp(swing_x, travel, values[swing, LEFT_Z])),
+        'path_curve': (swing_x, np.interp(swing_x, travel, values[swing, z_column])),
         'com_acc_curve': (cycle_x, np.interp(cycle_x, cycle_pct, acc)),
         'com_z_curve': (cycle_x, np.interp(cycle_x, cycle_pct, com_z)),
     }
-    # The left leg's joints over the same cycle (docs/model.md, section 6).
-    angles = np.degrees(values[cycle, JOINT_ANGLES])
+    # This leg's joints over the same cycle (docs/model.md, section 6).
+    first = JOINT_ANGLES.start + (0 if side == LEFT else len(JOINTS))
+    angles = np.degrees(values[cycle, first:first + len(JOINTS)])
     for key, joint in (('hip_curve', HIP_FLEXION), ('knee_curve', KNEE_FLEXION),
                        ('ankle_curve', ANKLE_DORSIFLEXION)):
         curves[key] = (cycle_x, np.interp(cycle_x, cycle_pct, angles[:, joint]))
@@ -131,8 +148,10 @@ def compare(subject, speeds, options=GaitOptions(), norms=None):
     """
     Rows of the comparison: one per quantity, speed and reference source.
 
-    Each row: quantity, label, unit, set_by, speed, planner, source, mean, low, high, in_band
-    (None where the planner has no gait at that speed; source None where no norm covers it).
+    Each row: quantity, label, unit, set_by, speed, planner (the left leg's), planner_right
+    (the right's: the same but for a subject with per-side keys), source, mean, low, high,
+    in_band (the left's; None where the planner has no gait at that speed; source None where
+    no norm covers it).
     """
     return _rows(subject, norms or load_norms(), _measured(subject, speeds, options))
 
@@ -146,7 +165,7 @@ def comparison(subject, speeds, options=GaitOptions(), norms=None):
     """
     norms = norms or load_norms()
     measured = _measured(subject, speeds, options)
-    curves = [entry for _, gait in measured if gait is not None
+    curves = [entry for _, gait, _ in measured if gait is not None
               for entry in curve_agreement(gait, norms, subject.body_height)]
     return {'subject': subject.name, 'body_height': subject.body_height,
             'rows': _rows(subject, norms, measured), 'curves': curves,
@@ -154,18 +173,31 @@ def comparison(subject, speeds, options=GaitOptions(), norms=None):
 
 
 def _measured(subject, speeds, options):
-    """Return (speed, its MeasuredGait) per speed, the gait None where there is none."""
-    return [(speed, None if gait_feasibility(subject, speed, options) is not None
-             else measure_gait(subject, speed, options)) for speed in speeds]
+    """
+    Return (speed, the left leg's MeasuredGait, the right's) per speed (None: no gait there).
+
+    A symmetric subject's right leg is its left's, half a cycle later: measured once.
+    """
+    sided = any(getattr(subject, name) for name in SIDE_KEYS)
+    measured = []
+    for speed in speeds:
+        if gait_feasibility(subject, speed, options) is not None:
+            measured.append((speed, None, None))
+            continue
+        left = measure_gait(subject, speed, options)
+        measured.append((speed, left, measure_gait(subject, speed, options, -LEFT) if sided
+                         else left))
+    return measured
 
 
 def _rows(subject, norms, measured):
     rows = []
-    for speed, gait in measured:
+    for speed, gait, right in measured:
         for key, quantity in norms.quantities.items():
             planner = None if gait is None else gait.scalars[key]
             base = {'quantity': key, 'label': quantity.label, 'unit': quantity.unit,
-                    'set_by': quantity.set_by, 'speed': speed, 'planner': planner}
+                    'set_by': quantity.set_by, 'speed': speed, 'planner': planner,
+                    'planner_right': None if right is None else right.scalars[key]}
             bands = quantity.bands(speed, subject.body_height)
             if not bands:
                 rows.append(dict(base, source=None, mean=None, low=None, high=None,

@@ -11,9 +11,12 @@ from .human_likeness import measure_gait  # noqa: E402
 from ..model import gait_feasibility, gait_parameters  # noqa: E402
 from ..model.legs import (  # noqa: E402
     JOINT_ANGLES, PELVIS_CENTRE, PELVIS_LIST, PELVIS_ROTATION, PELVIS_TILT, sample_joints)
+from ..model.planner import PlannerOptions, walked_steps  # noqa: E402
 from ..model.step import (  # noqa: E402
-    COM_X, COM_Y, COM_Z, DOUBLE_SUPPORT, LEFT_PITCH, LEFT_SUPPORT, LEFT_X, LEFT_Z, STANDING)
-from ..model.stride import steady_steps  # noqa: E402
+    COM_X, COM_Y, COM_Z, DOUBLE_SUPPORT, foot_contacts, LEFT, LEFT_PITCH, LEFT_SUPPORT, LEFT_X,
+    LEFT_Y, LEFT_Z, RIGHT_PITCH, RIGHT_X, RIGHT_Y, RIGHT_Z, STANDING)
+from ..model.stride import sample_steps, steady_steps  # noqa: E402
+from ..model.subject import SIDE_KEYS  # noqa: E402
 
 
 def gait_cycle(subject, speed, options, samples=600):
@@ -101,7 +104,63 @@ def plot_model(subject, speeds, options, out_dir):
     axes[0].legend(fontsize=8)
     written.append(save_figure(figure, out_dir, 'joint_angles.png'))
     written.append(plot_pelvis(subject, speeds, options, cycles, colours, out_dir))
+    if any(getattr(subject, name) for name in SIDE_KEYS):
+        written.append(plot_sides(subject, speeds[len(speeds) // 2], options, out_dir))
     return written
+
+
+#: Each side's columns (x, y, z, pitch), name and colour in the per-side figure.
+SIDES = ((LEFT, (LEFT_X, LEFT_Y, LEFT_Z, LEFT_PITCH), 'left', 'tab:blue'),
+         (-LEFT, (RIGHT_X, RIGHT_Y, RIGHT_Z, RIGHT_PITCH), 'right', 'tab:red'))
+
+
+def plot_sides(subject, speed, options, out_dir):
+    """
+    Write per_side.png: a per-side subject's own walk at `speed`, each side beside the other.
+
+    Footprints and the CoM from above with each step's length; each foot's height and pitch
+    over its own gait cycle (from its heel strike), with its stance share.
+    """
+    steps = walked_steps(subject, speed, 8, PlannerOptions(gait=options))
+    start, end = steps[0].start.time, steps[-1].start.time + steps[-1].duration
+    times = np.arange(start, end, 0.001)
+    values, phase = sample_steps(steps, times)
+    figure, (top, height, pitch) = plt.subplots(1, 3, figsize=(17, 4.5))
+    top.plot(values[:, COM_X], values[:, COM_Y], color='goldenrod', label='CoM')
+    d = subject.foot_cor_distance
+    for step in steps:
+        side = -step.start.support_side
+        x, y = step.landing_x, step.landing_y
+        colour = SIDES[0][3] if side == LEFT else SIDES[1][3]
+        top.add_patch(plt.Rectangle((x - d, y - 0.03), 2.0 * d, 0.06, color=colour, alpha=0.5))
+        top.annotate(f'{100.0 * step.travel:.1f} cm', (x, y + side * 0.045), ha='center',
+                     va='center', fontsize=7, color=colour)
+    for (side, (x, _, z, p), name, colour), down in zip(SIDES, foot_contacts(phase)):
+        strikes = np.flatnonzero(~down[:-1] & down[1:]) + 1
+        offs = np.flatnonzero(down[:-1] & ~down[1:]) + 1
+        a, b = strikes[0], strikes[1]
+        off = offs[(offs > a) & (offs < b)][0]
+        cycle = np.linspace(0.0, 100.0, b - a + 1)
+        stance = 100.0 * (times[off] - times[a]) / (times[b] - times[a])
+        label = f'{name}: stance {stance:.1f} %'
+        toe = values[a:b + 1, z] - d * np.sin(values[a:b + 1, p])
+        height.plot(cycle, 100.0 * toe, color=colour, label=label)
+        height.axvline(stance, color=colour, linestyle=':')
+        pitch.plot(cycle, np.degrees(values[a:b + 1, p]), color=colour, label=name)
+        top.plot([], [], 's', color=colour, alpha=0.5, label=f'{name} foot')
+    top.set(title=f'Footprints and CoM from above, {speed:.1f} m/s', xlabel='x (m)',
+            ylabel='y (m)')
+    top.set_ylim(-0.25, 0.25)
+    top.legend(fontsize=8)
+    height.set(title='Toe (metatarsus) height; dotted: toe-off',
+               xlabel='own gait cycle from heel strike (%)', ylabel='cm')
+    height.legend(fontsize=8)
+    pitch.set(title='Foot pitch (+ = toe down)', xlabel='own gait cycle from heel strike (%)',
+              ylabel='deg')
+    pitch.legend(fontsize=8)
+    figure.suptitle(f'{subject.name}: per side ' + ', '.join(
+        f'{name} {getattr(subject, name):g}' for name in SIDE_KEYS), fontsize=9)
+    return save_figure(figure, out_dir, 'per_side.png')
 
 
 #: The pelvis figure's panels: angle index (legs.JOINT_ANGLES order) and title.

@@ -30,12 +30,17 @@ def table_lines(table, subject, readings, a_y_law):
 
 
 def comparison_lines(report):
-    """Yield `gait compare`'s lines: one per row of the report, then one per curve."""
+    """
+    Yield `gait compare`'s lines: one per row of the report, then one per curve.
+
+    `planner` is the left leg's; a subject with per-side keys gets the right's beside it.
+    """
     yield (f'subject {report["subject"]} (h = {report["body_height"]} m) against the bundled '
            "norms; band = human spread (saddle_planner/norms); set by: model = the planner's "
            f'readings, subject = its regressions, cadence = both')
+    sided = any(row['planner_right'] != row['planner'] for row in report['rows'])
     yield (f'{"quantity":<44} {"v m/s":>5} {"human":>8} {"band":>17} {"planner":>8} '
-           f'{"in band":>7}  {"set by":<8} source')
+           + (f'{"right":>8} ' if sided else '') + f'{"in band":>7}  {"set by":<8} source')
     for row in report['rows']:
         factor, unit, digits = DISPLAY.get(row['unit'], (1.0, row['unit'], 1))
         name = f'{row["label"]} ({unit})'
@@ -47,7 +52,9 @@ def comparison_lines(report):
         if row['planner'] is None:
             verdict = 'no gait'
         yield (f'{name[:44]:<44} {row["speed"]:5.2f} {shown(row["mean"]):>8} {band:>17} '
-               f'{shown(row["planner"]):>8} {verdict:>7}  {row["set_by"]:<8} '
+               f'{shown(row["planner"]):>8} '
+               + (f'{shown(row["planner_right"]):>8} ' if sided else '')
+               + f'{verdict:>7}  {row["set_by"]:<8} '
                f'{row["source"] or "no reference at this speed"}')
     yield 'curves (share of the gait-lab band the planned curve stays inside):'
     for entry in report['curves']:

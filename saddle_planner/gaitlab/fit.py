@@ -223,11 +223,12 @@ def _fit_stance(speeds, stances, values, notes):
 #: difference the planner walks (docs/model.md, section 8), the step length's as a share of
 #: the mean step, so that the symmetric law (the mean) times 1 +- a/2 gives each side's.
 SIDE_DIFFERENCES = {
-    'step_length_asymmetry': lambda l, r: 2.0 * (l.step_length - r.step_length)
-    / (l.step_length + r.step_length),
-    'stance_asymmetry': lambda l, r: l.stance_fraction - r.stance_fraction,
-    'swing_clearance_asymmetry': lambda l, r: l.toe_clearance - r.toe_clearance,
-    'heel_strike_angle_asymmetry': lambda l, r: l.heel_strike_angle - r.heel_strike_angle,
+    'step_length_asymmetry': lambda left, right: 2.0 * (left.step_length - right.step_length)
+    / (left.step_length + right.step_length),
+    'stance_asymmetry': lambda left, right: left.stance_fraction - right.stance_fraction,
+    'swing_clearance_asymmetry': lambda left, right: left.toe_clearance - right.toe_clearance,
+    'heel_strike_angle_asymmetry': lambda left, right: (left.heel_strike_angle
+                                                        - right.heel_strike_angle),
 }
 
 
@@ -249,8 +250,10 @@ def _within(name, value, notes):
 
 def _symmetric(trial, measure):
     """
-    Return a trial's measure for the symmetric laws: the mean of its two sides where it has
-    them (a trial of 4 left and 3 right steps would lean to the left's), else its mean.
+    Return a trial's measure for the symmetric laws: its two sides' mean, or its own mean.
+
+    A trial of 4 left and 3 right steps would lean to the left's: where it has sides, the
+    symmetric law is fitted to their mean.
     """
     if trial.sides and measure in ('step_length', 'stance_fraction', 'heel_strike_angle'):
         return (getattr(trial.sides['left'], measure)

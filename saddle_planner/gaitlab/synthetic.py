@@ -5,13 +5,15 @@ The markers sit on the model's feet and pelvis as a gait lab puts them: heel and
 (metatarsus) markers at the foot's ends, raised along the sole's normal, and four pelvis
 markers about the CoM. `gait fit` analyses such a trial of the subject it fitted, with the
 same events.analyse as a person's, to measure what the detector itself adds to each per-side
-difference (fit.py, docs/model.md section 8.5); the tests make their synthetic trials with it.
+difference (fit.py, docs/model.md section 8, per side); the tests make their synthetic trials
+with it.
 """
 
 import numpy as np
 
 from .markers import MarkerTrial
-from ..model import PlannerOptions, StepPlanner
+from ..model import PlannerOptions
+from ..model.planner import walked_steps
 from ..model.step import (COM_X, COM_Y, COM_Z, LEFT_PITCH, LEFT_X, LEFT_Y, LEFT_Z, RIGHT_PITCH,
                           RIGHT_X, RIGHT_Y, RIGHT_Z)
 from ..model.stride import sample_steps
@@ -28,8 +30,6 @@ MARKER_NAMES = {
 HEEL_MARKER_HEIGHT, TOE_MARKER_HEIGHT = 0.025, 0.015
 #: The pelvis markers about the CoM (m): anterior and posterior superior iliac spines.
 PELVIS_OFFSETS = ((0.1, 0.12, 0.0), (0.1, -0.12, 0.0), (-0.08, 0.05, 0.02), (-0.08, -0.05, 0.02))
-#: Steps the planner walks from standing before a trial begins: by then the walk is steady.
-SETTLING_STEPS = 6
 
 
 def markers_of(subject, values, names='isb'):
@@ -56,18 +56,9 @@ def walked_rows(subject, speed, steps=8, rate=100.0, symmetry=0.0):
     Return (time from 0, planner rows) of `steps` steady steps of the planner's own walk.
 
     The planner walks from standing at `speed` (its per-side gait at `symmetry`); the trial
-    begins once it has taken SETTLING_STEPS steps.
+    begins once it walks steadily (model.planner.walked_steps).
     """
-    planner = StepPlanner(subject, PlannerOptions(symmetry=symmetry, joints=False))
-    planner.command(speed, 0.0)
-    walk, t = [], 0.0
-    while len(walk) < SETTLING_STEPS + steps:
-        planner.sample(t)
-        step = getattr(planner.current, 'step', None)
-        if step is not None and (not walk or walk[-1] is not step):
-            walk.append(step)
-        t += 0.01
-    plan = walk[SETTLING_STEPS:SETTLING_STEPS + steps]
+    plan = walked_steps(subject, speed, steps, PlannerOptions(symmetry=symmetry))
     start, end = plan[0].start.time, plan[-1].start.time + plan[-1].duration
     time = np.arange(start, end, 1.0 / rate)
     values, _ = sample_steps(plan, time)

@@ -553,7 +553,7 @@ def _toe_off_shift(subject, gait, support, length, stance):
     In the steady per-side gait at `gait` (a GaitEnd) the support foot landed at the heel
     strike of a step scaled 1 + support a/2 and stands until toe-off in this one, scaled
     1 - support a/2; its stride is the two steps. Its stance share is to be the symmetric
-    gait's, (1 - u_HS + u_TO)/2, plus support * stance/2 (docs/model.md, section 8.2).
+    gait's, (1 - u_HS + u_TO)/2, plus support * stance/2 (docs/model.md, section 8, per side).
     """
     origin = StepStart(0.0, support, 0.0, 0.0, 0.0)
     landed = Step(subject, replace(origin, support_side=-support), gait, gait,
@@ -564,3 +564,27 @@ def _toe_off_shift(subject, gait, support, length, stance):
     toe_off = share * (landed.duration + this.duration) - landed.duration \
         + landed.heel_strike_time
     return (toe_off - this.toe_off_time) / this.duration
+
+
+#: Steps the planner walks from standing before walked_steps keeps any: by then it is steady.
+SETTLING_STEPS = 6
+
+
+def walked_steps(subject, speed, count, options=PlannerOptions()):
+    """
+    Return `count` consecutive steps of the planner's own steady walk at `speed`.
+
+    Unlike stride.steady_steps (one steady step repeated) these are planned as the node plans
+    them, per side included (their StepShape): the planner walks from standing, and the steps
+    are those after SETTLING_STEPS, all at `speed`.
+    """
+    planner = StepPlanner(subject, replace(options, joints=False))
+    planner.command(speed, 0.0)
+    walk, t = [], 0.0
+    while len(walk) < SETTLING_STEPS + count:
+        planner.sample(t)
+        step = getattr(planner.current, 'step', None)
+        if step is not None and (not walk or walk[-1] is not step):
+            walk.append(step)
+        t += 0.01
+    return walk[SETTLING_STEPS:]

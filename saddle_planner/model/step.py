@@ -168,7 +168,7 @@ class StepShape:
     """
 
     #: This step's duration over the one its gaits give (2 / (f0 + f1)): at the same speeds
-    #: its travel, the step length, scales with it (docs/model.md, section 8.1).
+    #: its travel, the step length, scales with it (docs/model.md, section 8, per side).
     duration_scale: float = 1.0
     #: The support foot's toe-off, moved later by this share of the step's duration (its
     #: stance share; clamped between heel strike and the step's end, TOE_OFF_MARGINS).
@@ -381,7 +381,7 @@ class Step:
                                   2.0 * d * math.cos(pitch) * rate * span, 0.0, 0.0)
             # A cubic heel path that starts steeply (a long or low swing) would dip below the
             # ground before heel strike: a lift 16 s^2 (1 - s)^2 (zero value and rate at both
-            # ends) keeps heel and toe above it (docs/model.md, section 8.3). Mostly 0.
+            # ends) keeps heel and toe above it (docs/model.md, section 8, per side). Mostly 0.
             check = _LANDING_CHECK
             heel = hermite(check, *self._landing_heel)
             toe = heel - 2.0 * d * np.sin(hermite(check, *self._landing_pitch))

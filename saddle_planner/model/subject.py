@@ -414,6 +414,11 @@ def _check_geometry(subject: SubjectParameters) -> None:
                 f'pendulum of {reach:.4f} m; allowed: (d_SW/2)^2 + d_xA^2 + d_zA^2 < L_P0^2')
         stance = subject.stance_fraction(speed)
         low, high = STANCE_FRACTION_BOUNDS
+        if not low < stance < high:
+            raise SubjectError(
+                f'stance_fraction_slope: the stance fraction at {speed} m/s is {stance:.4f}; '
+                f'allowed: between {low} and {high} over {checked} m/s (speeds where it is '
+                f'{DOUBLE_SUPPORT_STANCE} or less, with no double support, are infeasible)')
         for side_stance in (stance + subject.stance_asymmetry / 2.0,
                             stance - subject.stance_asymmetry / 2.0):
             if not low < side_stance < high:
@@ -421,11 +426,6 @@ def _check_geometry(subject: SubjectParameters) -> None:
                     f'stance_asymmetry: {subject.stance_asymmetry!r} gives a stance share of '
                     f'{side_stance:.4f} on one side at {speed} m/s; allowed: between {low} and '
                     f'{high} on each side over {checked} m/s')
-        if not low < stance < high:
-            raise SubjectError(
-                f'stance_fraction_slope: the stance fraction at {speed} m/s is {stance:.4f}; '
-                f'allowed: between {low} and {high} over {checked} m/s (speeds where it is '
-                f'{DOUBLE_SUPPORT_STANCE} or less, with no double support, are infeasible)')
         pitch = subject.toe_off_pitch(speed)
         low, high = TOE_OFF_PITCH_BOUNDS
         if not low < pitch < high:

@@ -1,4 +1,4 @@
-"""`gait fit` per side: each side's gait and the symmetry ratios from synthetic asymmetric trials."""
+"""`gait fit` per side: each side's gait and its symmetry ratios from synthetic trials."""
 
 from dataclasses import replace
 

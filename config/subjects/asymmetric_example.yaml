@@ -1,0 +1,45 @@
+# An illustrative per-side gait (not a patient's data): the default typical adult with the
+# right side walking as a paretic side often does after a stroke, a longer right step, a shorter
+# right stance, less toe clearance and a flatter heel strike on the right (docs/model.md,
+# section 8). `symmetry` (run-time parameter) blends it toward the symmetric mean.
+saddle_planner:
+  ros__parameters:
+    subject:
+      name: "asymmetric_example"
+      body_height: 1.71                      # h (m)
+      foot_cor_distance: 0.0921              # d: foot CoR to heel and to metatarsus (m)
+      pendulum_length_ratio: 0.5943          # L_P0 / h
+      ankle_heel_distance_ratio: 0.0253      # d_xAH / h
+      ankle_height_ratio: 0.039              # d_zA / h
+      step_width_slope: -0.009149            # d_SW = slope * v + intercept (m)
+      step_width_intercept: 0.1072
+      lateral_sway_gain: 1.7                 # A_y over the paper's law
+      step_length_slope: 0.872               # d_SL = slope * v^exponent + intercept (m)
+      step_length_intercept: -0.2592
+      step_length_exponent: 0.3
+      heel_strike_angle_slope: 0.1131        # theta_MaxHS = slope * v + intercept (rad)
+      heel_strike_angle_intercept: 0.189
+      stance_fraction_slope: -0.079          # stance share of the cycle = slope * v + intercept
+      stance_fraction_intercept: 0.6945
+      stance_fraction_slow_slope: -0.3644    # ... with this slope below slow_walking_speed
+      slow_walking_speed: 0.5                # m/s
+      toe_off_pitch_slope: 0.305433          # foot pitch at toe-off (rad); 17.5 deg per m/s
+      toe_off_pitch_intercept: 0.551189
+      swing_heel_height_ratio: 0.12          # peak heel height in swing / h
+      swing_clearance: 0.013                 # toe clearance at mid-swing (m)
+      thigh_length_ratio: 0.245              # hip to knee / h (Winter 2009, Table 4.1)
+      shank_length_ratio: 0.246              # knee to ankle / h (Winter 2009, Table 4.1)
+      hip_width_ratio: 0.1                   # hip joint centre to hip joint centre / h
+      hip_drop_ratio: 0.076                  # hip joint centres below the CoM / h
+      hip_flexion_min: -0.523599             # ranges of motion (rad): -30 to 120 deg
+      hip_flexion_max: 2.094395
+      hip_abduction_min: -0.523599           # -30 (adduction) to 45 deg
+      hip_abduction_max: 0.785398
+      knee_flexion_min: -0.087266            # -5 (hyperextension) to 135 deg
+      knee_flexion_max: 2.356194
+      ankle_dorsiflexion_min: -0.872665      # -50 (plantarflexion) to 25 deg
+      ankle_dorsiflexion_max: 0.436332
+      step_length_asymmetry: -0.18           # left minus right step, share of the mean step
+      stance_asymmetry: 0.04                 # left minus right stance share of the cycle
+      swing_clearance_asymmetry: 0.004       # left minus right toe clearance (m)
+      heel_strike_angle_asymmetry: 0.08      # left minus right heel-strike pitch (rad)
