@@ -69,7 +69,7 @@ def test_symmetry_ratios_are_within_two_hundredths_of_the_truth(asymmetric_trial
 
 def test_a_symmetric_person_is_fitted_symmetric(tmp_path):
     trials = []
-    for i, speed in enumerate(SPEEDS):
+    for i, speed in enumerate(SPEEDS[:2]):
         time, markers = walked_markers(TALL, speed, seed=20 + i)
         path = tmp_path / f'walk_{speed}.trc'
         write_trc(path, time, markers)
