@@ -12,6 +12,7 @@ Targets (issue 10), at 1 kHz with logging on and the speed changes: late ticks <
 timer's and <= the floor + 0.1 percentage points; logging <= +10 % CPU and no added late ticks.
 Issue 12: joint setpoints add <= 15 % CPU per tick (joints.enabled true against false).
 Issue 20: the default node (which asks for SCHED_FIFO 50) late <= 1.5x bare + 0.05 pp.
+Issue 21: a per-side gait (subject.*_asymmetry) against the default, in the same run.
 Run: .venv/bin/python bench/bench_node.py [--seconds 30] [--rates 500,1000] [--only TEXT]
 """
 
@@ -213,6 +214,11 @@ def node_variants(rate, executors):
         variants[f'planner node, {executor}, log on'] = module + base + [
             '-p', f'executor:={executor}']
     variants['planner node, log off'] = module + base + ['-p', 'log.enabled:=false']
+    # A per-side gait (issue 21): every step planned with its side's shape, legs checked.
+    variants[f'planner node, {executors[0]}, log on, per side'] = module + base + [
+        '-p', 'subject.step_length_asymmetry:=-0.18', '-p', 'subject.stance_asymmetry:=0.04',
+        '-p', 'subject.swing_clearance_asymmetry:=0.004', '-p',
+        'subject.heel_strike_angle_asymmetry:=0.08', '-p', f'executor:={executors[0]}']
     # Joint setpoints (issue 12): the same runs without them, for the same-run ratio.
     variants['planner node, log on, joints off'] = module + base + ['-p', 'joints.enabled:=false']
     variants['planner node, log off, joints off'] = module + base + [
