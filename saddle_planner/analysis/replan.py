@@ -49,7 +49,7 @@ def replan(path):
         raise BagReadError(f'{path}: the recorded parameters cannot be used: {error}') from None
     planner = StepPlanner(settings.subject, settings.planner)
     topics = typed_topics(bag, (session.ACTIVATION, session.APPLIED_COMMAND,
-                                session.STEP_TRIGGER) + POSES)
+                                session.STEP_TRIGGER, session.APPLIED_SYMMETRY) + POSES)
     if not any(spec is session.ACTIVATION for spec, _ in topics.values()):
         raise BagReadError(f'{path}: no activation topic: not a saddle_planner session')
     worst = {spec.last_name: dict({'count': 0, 'position_m': 0.0},
@@ -67,6 +67,9 @@ def replan(path):
                             None if origin is None else (log_time - origin) * S_PER_NS)
         elif spec is session.STEP_TRIGGER:
             _trigger(planner, message, None if origin is None else (log_time - origin) * S_PER_NS)
+        elif spec is session.APPLIED_SYMMETRY:
+            planner.set_symmetry(message.data,
+                                 None if origin is None else (log_time - origin) * S_PER_NS)
         elif origin is not None:
             stamp = message.header.stamp.sec * NS_PER_S + message.header.stamp.nanosec
             row, _ = planner.sample((stamp - origin) * S_PER_NS)

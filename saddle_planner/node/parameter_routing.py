@@ -14,6 +14,8 @@ from ..settings import check_value, SPEC_BY_NAME
 
 #: Run-time parameters the planner itself applies (StepPlanner.set_limits).
 SPEED_LIMITS = ('min_speed', 'max_speed', 'max_speed_change_per_step')
+#: The run-time parameter the planner takes for its per-side gait (StepPlanner.set_symmetry).
+SYMMETRY = 'symmetry'
 DIAGNOSTICS = 'diagnostics.'
 #: Run-time parameters of steps on demand: {name: PlannerOptions field}. `mode` only while
 #: unconfigured (the node refuses it otherwise).
@@ -29,6 +31,7 @@ class Routed:
     diagnostics: dict = field(default_factory=dict)   # DiagnosticsOptions fields
     settings: dict = field(default_factory=dict)      # Settings fields
     on_demand: dict = field(default_factory=dict)     # ON_DEMAND's PlannerOptions fields
+    symmetry: float = None                            # SYMMETRY's new value, if changed
 
 
 def route(changes):
@@ -49,6 +52,8 @@ def route(changes):
             routed.limits[name] = value
         elif name in ON_DEMAND:
             routed.on_demand[ON_DEMAND[name]] = value
+        elif name == SYMMETRY:
+            routed.symmetry = value
         elif name.startswith(DIAGNOSTICS):
             routed.diagnostics[name[len(DIAGNOSTICS):]] = value
         else:

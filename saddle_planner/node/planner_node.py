@@ -24,6 +24,7 @@ import threading
 
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
+from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
 from . import housekeeping, parameter_routing, realtime, status
@@ -381,6 +382,15 @@ class PlannerNode(LifecycleNode):
                   if speed is not None and mode == ON_DEMAND else None)
         with self._plan_lock:
             self.planner.set_on_demand(speed, changes.get('on_demand_queue'), demand)
+    def _set_symmetry(self, value):
+        """Give the planner a new symmetry (next step planned) and log it for `gait replan`."""
+        with self._plan_lock:
+            before = self.planner.plan
+            now_ns = self._now_ns()
+            self.planner.set_symmetry(value, self._run.plan_time(now_ns) if self._run else None)
+            self._entities[session.APPLIED_SYMMETRY].publish_and_log(Float64(data=value), now_ns)
+        if self.planner.plan is not before:
+            self._publish_trajectory()
 
     def _on_set_parameters(self, parameters):
         try:
@@ -395,6 +405,8 @@ class PlannerNode(LifecycleNode):
                         now=self._run.plan_time(self._now_ns()) if self._run else None)
                 for note in notes:
                     self.get_logger().warning(note)
+            if routed.symmetry is not None and self.planner is not None:
+                self._set_symmetry(routed.symmetry)
         except ValueError as error:
             return SetParametersResult(successful=False, reason=str(error))
         if self.settings is not None:
