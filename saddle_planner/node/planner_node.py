@@ -382,6 +382,7 @@ class PlannerNode(LifecycleNode):
                   if speed is not None and mode == ON_DEMAND else None)
         with self._plan_lock:
             self.planner.set_on_demand(speed, changes.get('on_demand_queue'), demand)
+
     def _set_symmetry(self, value):
         """Give the planner a new symmetry (next step planned) and log it for `gait replan`."""
         with self._plan_lock:
