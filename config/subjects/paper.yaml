@@ -29,6 +29,8 @@ saddle_planner:
       toe_off_pitch_intercept: 0.551189
       swing_heel_height_ratio: 0.12          # peak heel height in swing / h
       swing_clearance: 0.013                 # toe clearance at mid-swing (m)
+      max_heading_change_per_step: 0.436332 # 25 deg (docs/model.md, section 8)
+      min_turn_radius: 1.0                   # m (Orendurff et al. 2006)
       thigh_length_ratio: 0.245              # hip to knee / h (Winter 2009, Table 4.1)
       shank_length_ratio: 0.246              # knee to ankle / h (Winter 2009, Table 4.1)
       hip_width_ratio: 0.1                   # hip joint centre to hip joint centre / h

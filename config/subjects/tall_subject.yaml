@@ -27,6 +27,8 @@ saddle_planner:
       toe_off_pitch_intercept: 0.551189
       swing_heel_height_ratio: 0.12
       swing_clearance: 0.015
+      max_heading_change_per_step: 0.436332 # 25 deg (docs/model.md, section 8)
+      min_turn_radius: 1.0                   # m (Orendurff et al. 2006)
       thigh_length_ratio: 0.245
       shank_length_ratio: 0.246
       hip_width_ratio: 0.1

@@ -4,7 +4,8 @@ The saddle gait model and step planner: plain Python and numpy, no ROS, no files
 Modules import only the ones before them in LAYERS (test/unit/package/test_layers.py checks it,
 function bodies included): the input error type, the reference human gait (data), a subject's
 laws, one steady gait per speed, one step between two gaits, steady strides, the legs under
-them, which speeds are feasible, the planner, a speed profile.
+them, a step's rows laid onto a turning path, which speeds are feasible, the planner, a speed
+profile.
 """
 
 from .errors import InputError
@@ -17,7 +18,7 @@ from .subject import SubjectError, SubjectParameters
 #: The layer order, lowest first (errors and frames are leaves: the input error type every
 #: layer raises, and a helper of the node's messages).
 LAYERS = ('errors', 'frames', 'reference_gait', 'subject', 'gait', 'step', 'stride', 'legs',
-          'feasibility', 'planner', 'profiles')
+          'turning', 'feasibility', 'planner', 'profiles')
 
 __all__ = [
     'CHANNELS', 'CommandResult', 'FeasibleRange', 'GaitOptions', 'GaitParameters',

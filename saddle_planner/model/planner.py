@@ -22,9 +22,10 @@ from .feasibility import feasible_speed_range
 from .gait import gait_parameters, GaitOptions
 from .legs import (evaluate_with_joints, JOINT_ANGLES, leg_angles, PELVIS_CENTRE,
                    ROW_WITH_JOINTS, STANDING_EVENTS, step_limits)
-from .step import (CHANNELS, COM_X, CYCLE, GaitEnd, LEFT, LEFT_X, LEFT_Y, RIGHT_X, RIGHT_Y,
-                   SPEED, STANDING, Step, StepStart, STRAIGHT)
+from .step import (CHANNELS, COM_X, COM_YAW, CYCLE, GaitEnd, LEFT, LEFT_X, LEFT_Y, RIGHT_X,
+                   RIGHT_Y, SPEED, STANDING, Step, StepShape, StepStart, STRAIGHT)
 from .subject import SubjectParameters
+from .turning import compose, map_rows, path_end, place, turning
 
 ACCEPTED, CLAMPED, REJECTED = 'accepted', 'clamped', 'rejected'
 #: How long before a segment starts a command may still change it (s), when the planner runs
@@ -111,18 +112,27 @@ class PlannedStep:
     _grid_cache_size = 64
     MAX_GRID_SAMPLES = 2000
 
-    def __init__(self, step: Step, sample_rate: float, joints: bool = False):
+    def __init__(self, step: Step, sample_rate: float, joints: bool = False, pose=None):
         self.step = step
         self.start_time = step.start.time
         self.end_time = step.start.time + step.duration
         sample_rate = min(sample_rate, self.MAX_GRID_SAMPLES / step.duration)
         self.rate = sample_rate
-        self.times, relative, self.phase, self._slopes = self._grid(step, sample_rate, joints)
+        #: Where the step's path piece begins: (x, y, heading) in the plan's frame; the default
+        #: is a straight walk along +x (turning.py).
+        self.pose = (step.start.support_x, 0.0, 0.0) if pose is None else pose
+        self.times, relative, self.phase, slopes = self._grid(step, sample_rate, joints)
         values = relative.copy()
-        for column in _x_columns(joints):
-            values[:, column] += step.start.support_x
-        self.values = values
+        place(values, self.pose, joints)
+        if self.pose[2] != 0.0:         # turned: the slopes turn with the rows
+            slopes = np.diff(values, axis=0) / np.diff(self.times)[:, None]
+        self.values, self._slopes = values, slopes
         self._last = len(self.times) - 2
+
+    @property
+    def end_pose(self):
+        """Return the path pose (x, y, heading) where this step's path piece ends."""
+        return compose(self.pose, path_end(self.step.shape, self.step.travel))
 
     @classmethod
     def _grid(cls, step, sample_rate, joints):
@@ -142,6 +152,8 @@ class PlannedStep:
         values, phase = evaluate_with_joints(step, times) if joints else step.evaluate(times)
         for column in _x_columns(joints):
             values[:, column] -= start.support_x
+        if turning(step.shape):
+            map_rows(values, step.shape, step.travel, joints)
         slopes = np.diff(values, axis=0) / np.diff(times)[:, None]
         for array in (times, values, phase, slopes):
             array.flags.writeable = False
@@ -175,8 +187,10 @@ class Standing:
     """Standing still: constant channels until a speed command arrives."""
 
     def __init__(self, subject: SubjectParameters, time: float, feet_x: float,
-                 left_y: float, right_y: float, joints: bool = False):
+                 left_y: float, right_y: float, joints: bool = False, pose=None):
         self.start_time, self.end_time = time, math.inf
+        #: The path pose (x, y, heading) at the feet (arc length feet_x): where a walk stopped.
+        self.pose = (feet_x, 0.0, 0.0) if pose is None else pose
         self.stance = GaitEnd.stand(subject, abs(left_y - right_y))
         row = np.zeros(ROW_WITH_JOINTS if joints else len(CHANNELS))
         row[COM_X:COM_X + 3] = feet_x, (left_y + right_y) / 2.0, self.stance.z_max
@@ -185,6 +199,11 @@ class Standing:
         if joints:
             angles, _, centre = leg_angles(subject, row[None, :len(CHANNELS)], STANDING_EVENTS)
             row[JOINT_ANGLES], row[PELVIS_CENTRE] = angles[0], centre[0]
+        if self.pose != (feet_x, 0.0, 0.0):     # after a turn: the same stance, turned
+            rows = row[None, :]
+            for column in _x_columns(joints):
+                rows[:, column] -= feet_x
+            place(rows, self.pose, joints)
         self.row = row
         self.feet_x, self.left_y, self.right_y = feet_x, left_y, right_y
 
@@ -263,6 +282,9 @@ class StepPlanner:
         #: The latest plan, replaced whole (never mutated) so another thread can read it.
         self.plan = Plan(self.current)
         self.target_speed = 0.0
+        #: Target yaw rate (rad/s, + turns left): the next step's path curvature is it over
+        #: the step's end speed, within the subject's turn limits (_curvature).
+        self.target_yaw_rate = 0.0
         self.step_count = 0
         self._time = start_time             # the latest time the planner was told of
         self._playhead = Playhead()         # sample()'s own, for use on one thread
@@ -361,6 +383,45 @@ class StepPlanner:
                                  f'(allowed {self.min_speed:.3f}-{self.max_speed:.3f} m/s)')
         return CommandResult(speed, applied, ACCEPTED)
 
+    def command_yaw_rate(self, yaw_rate, now=None) -> CommandResult:
+        """
+        Set the target yaw rate (rad/s, + turns left; REP 103) and plan the next step for it.
+
+        Like a speed, it takes effect at the next step boundary. It is clamped to what a walk
+        at the target speed may turn at (yaw_rate_limit: the subject's tightest radius and
+        largest heading change per step), or, with no speed target, at the fastest speed; each
+        step's curvature is limited again when it is planned (_curvature). Standing, it waits
+        for a walk: turning in place is not modelled.
+        """
+        if isinstance(yaw_rate, bool) or not isinstance(yaw_rate, (int, float)):
+            return CommandResult(math.nan, self.target_yaw_rate, REJECTED,
+                                 f'yaw_rate: {yaw_rate!r} is not a number')
+        yaw_rate = float(yaw_rate)
+        speed = self.target_speed if self.target_speed > 0.0 else self.max_speed
+        limit = self.yaw_rate_limit(speed)
+        allowed = f'allowed: -{limit:.3f} to {limit:.3f} rad/s at {speed:.3f} m/s'
+        if not math.isfinite(yaw_rate):
+            return CommandResult(yaw_rate, self.target_yaw_rate, REJECTED,
+                                 f'yaw_rate: {yaw_rate!r} rad/s is not finite; {allowed}')
+        applied = min(max(yaw_rate, -limit), limit)
+        previous, self.target_yaw_rate = self.target_yaw_rate, applied
+        when = self._time if now is None else now
+        self._time = max(self._time, when)
+        if applied != previous and self.target_speed > 0.0:
+            self._replan(when, self.options.handover_margin)
+        if applied != yaw_rate:
+            return CommandResult(yaw_rate, applied, CLAMPED,
+                                 f'yaw_rate: {yaw_rate!r} rad/s is beyond the turn limit '
+                                 f'(subject.min_turn_radius {self.subject.min_turn_radius} m, '
+                                 f'subject.max_heading_change_per_step '
+                                 f'{self.subject.max_heading_change_per_step} rad); clamped to '
+                                 f'{applied:.3f} ({allowed})')
+        if applied != 0.0 and self.target_speed == 0.0 and not self.walking:
+            return CommandResult(yaw_rate, applied, ACCEPTED,
+                                 'standing: the turn starts with the walk (no turning in '
+                                 'place)')
+        return CommandResult(yaw_rate, applied, ACCEPTED)
+
     def _clamp(self, speed):
         """Return the walking speed for a positive command: within the limits, or 0 (stand)."""
         if speed < self.min_speed - SLOW_COMMAND_TOLERANCE:
@@ -442,14 +503,16 @@ class StepPlanner:
             start = StepStart(now, side, current.feet_x, support_y, other_y)
             step = self._reachable(start, current.stance, 0.0, min(target, launch),
                                    self.feasible.low)
-            return PlannedStep(step, self.options.sample_rate, self.options.joints)
+            return PlannedStep(step, self.options.sample_rate, self.options.joints,
+                               current.pose)
         step = current.step
         start = step.next_start()
+        pose = current.end_pose
         if step.kind == 'stop':
             left_y, right_y = ((start.support_y, start.other_y) if start.support_side == LEFT
                                else (start.other_y, start.support_y))
             return Standing(self.subject, start.time, start.support_x, left_y, right_y,
-                            self.options.joints)
+                            self.options.joints, pose)
         v0 = step.after.speed
         before = step.after
         if target <= 0.0 and v0 <= launch + 1e-9:
@@ -460,7 +523,7 @@ class StepPlanner:
             # Below the minimum (after a start, or a raised limit) ramp up, never jump.
             v1 = max(v1, min(self.min_speed, v0 + change))
             step = self._reachable(start, before, v0, v1, v0)
-        return PlannedStep(step, self.options.sample_rate, self.options.joints)
+        return PlannedStep(step, self.options.sample_rate, self.options.joints, pose)
 
     def _reachable(self, start, before, v0, v1, fallback):
         """
@@ -489,7 +552,34 @@ class StepPlanner:
 
     def _shape(self, start, before, after):
         """Return the step's own parameters beyond its gaits (step.StepShape)."""
-        return STRAIGHT
+        k0, k1 = start.curvature, self._curvature(start, before, after)
+        if k0 == 0.0 and k1 == 0.0:
+            return STRAIGHT
+        return StepShape(curvature_start=k0, curvature_end=k1)
+
+    def _curvature(self, start, before, after):
+        """
+        Return the path curvature (1/m) a step ends with: the target yaw rate over its end speed.
+
+        Within the subject's turn limits: at most 1 / min_turn_radius, and a heading change
+        over the step, (k0 + k1) L / 2 for CoM travel L, of at most max_heading_change_per_step.
+        A stop step ends straight (docs/model.md, section 8).
+        """
+        if after.standing or self.target_yaw_rate == 0.0:
+            return 0.0
+        subject = self.subject
+        tightest = 1.0 / subject.min_turn_radius
+        travel = (before.speed + after.speed) / (before.frequency + after.frequency)
+        turn = 2.0 * subject.max_heading_change_per_step / travel
+        k0 = start.curvature
+        wanted = self.target_yaw_rate / after.speed
+        return min(max(wanted, -tightest, -turn - k0), tightest, turn - k0)
+
+    def yaw_rate_limit(self, speed):
+        """Return the largest yaw rate (rad/s) a steady walk at `speed` may turn at."""
+        gait = self._gait(speed)
+        return min(speed / self.subject.min_turn_radius,
+                   self.subject.max_heading_change_per_step * gait.frequency)
 
     def _gait(self, speed):
         return GaitEnd.walking(gait_parameters(self.subject, speed, self.options.gait))

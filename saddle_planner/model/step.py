@@ -21,11 +21,15 @@ COM_X, COM_Y, COM_Z, COM_VX, COM_VY, COM_VZ = range(6)
 LEFT_X, LEFT_Y, LEFT_Z, LEFT_PITCH = range(6, 10)
 RIGHT_X, RIGHT_Y, RIGHT_Z, RIGHT_PITCH = range(10, 14)
 SPEED, CYCLE = 14, 15
+#: Headings (yaw about +z, rad, + turns left; REP 103) of the walking path at the CoM and at
+#: each foot: 0 in a step's own unrolled rows, set by turning.py where the path turns.
+COM_YAW, LEFT_YAW, RIGHT_YAW = 16, 17, 18
 #: Extra rows of Step.com: the lateral CoM the saddle line is drawn through, and its rate.
 LINE_Y, LINE_VY = 6, 7
 CHANNELS = ('com_x', 'com_y', 'com_z', 'com_vx', 'com_vy', 'com_vz',
             'left_x', 'left_y', 'left_z', 'left_pitch',
-            'right_x', 'right_y', 'right_z', 'right_pitch', 'speed', 'cycle')
+            'right_x', 'right_y', 'right_z', 'right_pitch', 'speed', 'cycle',
+            'com_yaw', 'left_yaw', 'right_yaw')
 
 # Foot pitch and swing path where the paper is silent (docs/model.md, "Foot pitch" and "Swing
 # path"): shape constants measured from the foot marker curves of the bundled gait-lab trials
@@ -161,6 +165,12 @@ class StepShape:
     Step built without a shape is the one the model always planned.
     """
 
+    #: Curvature (1/m, + turns left) of the walking path where the step starts and where it
+    #: ends, blended over the step's CoM travel by smootherstep (turning.py, docs/model.md
+    #: section 8): the step itself is planned straight, in the path's unrolled coordinates.
+    curvature_start: float = 0.0
+    curvature_end: float = 0.0
+
 
 STRAIGHT = StepShape()
 
@@ -174,6 +184,8 @@ class StepStart:
     support_x: float        # support foot CoR
     support_y: float
     other_y: float          # lateral position of the other foot at step start (its x = support_x)
+    #: Curvature of the walking path where the step starts (1/m): the step before's end one.
+    curvature: float = 0.0
 
 
 class Step:
@@ -467,7 +479,7 @@ class Step:
         return support, other, phase
 
     def evaluate(self, tau):
-        """All channels at sorted times `tau` (s since step start): (n, 16) values, (n,) phase."""
+        """All channels at sorted times `tau` (s since step start): (n, 19) values, (n,) phase."""
         tau = np.atleast_1d(np.asarray(tau, dtype=float))
         count = tau.size
         # One CoM pass for the samples and the four event times the swings are fitted at.
@@ -483,6 +495,7 @@ class Step:
         values[:, RIGHT_X:RIGHT_PITCH + 1] = right.T
         values[:, SPEED] = self.after.speed
         values[:, CYCLE] = (0.0 if self.start.support_side == LEFT else 0.5) + u / 2.0
+        values[:, COM_YAW:] = 0.0       # unrolled: the path runs along +x (turning.py maps it)
         return values, phase
 
     def next_start(self) -> StepStart:
@@ -490,4 +503,4 @@ class Step:
         support_y = self.landing_y
         other_y = -self.landing_y if self.kind == 'stop' else self.start.support_y
         return StepStart(self.start.time + self.duration, -self.start.support_side,
-                         self.landing_x, support_y, other_y)
+                         self.landing_x, support_y, other_y, self.shape.curvature_end)

@@ -189,6 +189,13 @@ SUBJECT_KEYS = (
     SubjectKey('swing_clearance', 0.013,
                'toe (metatarsus) clearance at mid-swing, its lowest in swing', 'm', POSITIVE,
                0.2),
+    # Turning (docs/model.md, section 8): Orendurff et al. 2006 (Gait & Posture 23:106) had
+    # adults walk a circle of 1 m radius at a comfortable pace, the tightest curve here; 25 deg
+    # per step is inside the 20-30 deg of a comfortable turn (issue 21; at that 1 m radius and
+    # 0.5 m steps, about 29 deg).
+    SubjectKey('max_heading_change_per_step', 0.436332,
+               'largest change of the walking heading in one step', 'rad', 0.01, 1.0),
+    SubjectKey('min_turn_radius', 1.0, 'tightest radius of the walking path', 'm', 0.3, 100.0),
     # Legs (docs/model.md, section 6): Winter 2009, Table 4.1 (after Drillis & Contini 1966):
     # 0.245 h and 0.246 h.
     SubjectKey('thigh_length_ratio', 0.245, 'thigh (hip to knee joint) over h', '', POSITIVE,

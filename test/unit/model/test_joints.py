@@ -181,8 +181,8 @@ def test_leg_lengths_come_from_the_subject_file(subject):
 
 def test_planner_without_joints_has_the_pose_row_only(subject):
     plain = StepPlanner(subject, PlannerOptions(joints=False))
-    assert plain.row_width == 16 and len(plain.sample(0.0)[0]) == 16
-    assert StepPlanner(subject).row_width == ROW_WITH_JOINTS == 41
+    assert plain.row_width == len(CHANNELS) and len(plain.sample(0.0)[0]) == len(CHANNELS)
+    assert StepPlanner(subject).row_width == ROW_WITH_JOINTS == 44
 
 
 def test_default_joint_names_match_the_issue():
