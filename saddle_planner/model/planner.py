@@ -149,11 +149,7 @@ class PlannedStep:
             times = np.append(times, step.duration)
         else:
             times[-1] = step.duration
-        values, phase = evaluate_with_joints(step, times) if joints else step.evaluate(times)
-        for column in _x_columns(joints):
-            values[:, column] -= start.support_x
-        if turning(step.shape):
-            map_rows(values, step.shape, step.travel, joints)
+        values, phase = _local_rows(step, times, joints)
         slopes = np.diff(values, axis=0) / np.diff(times)[:, None]
         for array in (times, values, phase, slopes):
             array.flags.writeable = False
@@ -161,6 +157,13 @@ class PlannedStep:
         if len(cls._grids) > cls._grid_cache_size:
             cls._grids.popitem(last=False)
         return grid
+
+    def exact(self, tau, joints=False):
+        """Return the rows and phase codes at sorted `tau` (s from step start), not gridded."""
+        values, phase = _local_rows(self.step, np.atleast_1d(np.asarray(tau, dtype=float)),
+                                    joints)
+        place(values, self.pose, joints)
+        return values, phase
 
     def lookup(self, t: float):
         """Return the interpolated row (see StepPlanner.row_width) and phase code at time `t`."""
@@ -176,6 +179,16 @@ class PlannedStep:
         tau = np.clip(np.asarray(times, dtype=float) - self.start_time, 0.0, self.times[-1])
         i = np.minimum((tau * self.rate).astype(np.int64), self._last)
         return self.values[i] + (tau - self.times[i])[:, None] * self._slopes[i]
+
+
+def _local_rows(step, times, joints):
+    """Rows of `step` at sorted `times`, step-local: x from its support foot, its path laid."""
+    values, phase = evaluate_with_joints(step, times) if joints else step.evaluate(times)
+    for column in _x_columns(joints):
+        values[:, column] -= step.start.support_x
+    if turning(step.shape):
+        map_rows(values, step.shape, step.travel, joints)
+    return values, phase
 
 
 def _x_columns(joints):
