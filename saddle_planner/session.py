@@ -71,8 +71,12 @@ TARGET_SPEED = TopicSpec('target_speed', 'std_msgs/msg/Float64', 'in', COMMAND_Q
                          'as sent (logged as received)')
 CMD_VEL = TopicSpec('cmd_vel', 'geometry_msgs/msg/Twist', 'in', COMMAND_QOS,
                     'as sent (logged as received)')
+TARGET_YAW_RATE = TopicSpec('target_yaw_rate', 'std_msgs/msg/Float64', 'in', COMMAND_QOS,
+                            'as sent (logged as received)')
 APPLIED_COMMAND = TopicSpec('~/applied_command', 'std_msgs/msg/Float64', 'log', COMMAND_QOS,
                             'each speed the planner took, when it took it')
+APPLIED_YAW_RATE = TopicSpec('~/applied_yaw_rate', 'std_msgs/msg/Float64', 'log', COMMAND_QOS,
+                             'each yaw rate the planner took, when it took it')
 ACTIVATION = TopicSpec('~/activation', 'builtin_interfaces/msg/Time', 'log', LATCHED_QOS,
                        "each activation: the plan's time origin")
 JOINT_SETPOINTS = TopicSpec('joint_setpoints', 'sensor_msgs/msg/JointState', 'out', SETPOINT_QOS,
@@ -84,13 +88,13 @@ JOINT_TRAJECTORY = TopicSpec('joint_trajectory', 'trajectory_msgs/msg/JointTraje
                              'next step')
 
 SETPOINTS = (COM_SETPOINT, LEFT_FOOT_SETPOINT, RIGHT_FOOT_SETPOINT)
-COMMANDS = (TARGET_SPEED, CMD_VEL)
+COMMANDS = (TARGET_SPEED, CMD_VEL, TARGET_YAW_RATE)
 #: Published only with joints.enabled (the pelvis is solved with the joints).
 JOINT_TOPICS = (JOINT_SETPOINTS, PELVIS_SETPOINT, JOINT_TRAJECTORY)
 #: Poses published every tick that take QoS overrides: the setpoints, and the pelvis with joints.
 OVERRIDABLE = SETPOINTS + (PELVIS_SETPOINT,)
 TOPICS = SETPOINTS + (GAIT_PHASE, GAIT_CYCLE, PLANNED_PATH, GAIT_MARKERS, DIAGNOSTICS) + \
-    COMMANDS + (APPLIED_COMMAND, ACTIVATION) + JOINT_TOPICS
+    COMMANDS + (APPLIED_COMMAND, APPLIED_YAW_RATE, ACTIVATION) + JOINT_TOPICS
 LOGGED = tuple(topic for topic in TOPICS if topic.logged)
 
 

@@ -93,5 +93,6 @@ def replan_lines(worst):
         else:
             pitch = (f', pitch {entry["pitch_rad"]:.3g} rad'
                      if name != session.COM_SETPOINT.last_name else '')
+            pitch += f', yaw {entry["yaw_rad"]:.3g} rad'
         yield (f'{name}: {entry["count"]} setpoints, largest deviation '
                f'{entry["position_m"]:.3g} m{pitch}')

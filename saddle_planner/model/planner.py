@@ -22,7 +22,7 @@ from .feasibility import feasible_speed_range
 from .gait import gait_parameters, GaitOptions
 from .legs import (evaluate_with_joints, JOINT_ANGLES, leg_angles, PELVIS_CENTRE,
                    ROW_WITH_JOINTS, STANDING_EVENTS, step_limits)
-from .step import (CHANNELS, COM_X, COM_YAW, CYCLE, GaitEnd, LEFT, LEFT_X, LEFT_Y, RIGHT_X,
+from .step import (CHANNELS, COM_X, CYCLE, GaitEnd, LEFT, LEFT_X, LEFT_Y, RIGHT_X,
                    RIGHT_Y, SPEED, STANDING, Step, StepShape, StepStart, STRAIGHT)
 from .subject import SubjectParameters
 from .turning import compose, map_rows, path_end, place, turning

@@ -38,7 +38,7 @@ def turning(shape) -> bool:
 
 
 def curvature(shape, length, s):
-    """Path curvature (1/m) at step-local arc lengths `s` of a step whose CoM travels `length`."""
+    """Return kappa (1/m) at step-local arc lengths `s` of a step whose CoM travels `length`."""
     k0, k1 = shape.curvature_start, shape.curvature_end
     return k0 + (k1 - k0) * smootherstep(np.asarray(s, dtype=float) / length)
 

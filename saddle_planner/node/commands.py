@@ -2,8 +2,9 @@
 A speed command's way to the planner, for one activation: pure, no rclpy.
 
 A command from a topic passes the command gate first (beyond `max_command_rate` a second it is
-dropped, with a throttled warning). The planner takes it under the planning lock, at the plan's
-time read once the lock is held; a speed it takes is logged on the applied-command topic, its
+dropped, with a throttled warning): a speed, a yaw rate, or both (cmd_vel). The planner takes
+each under the planning lock, at the plan's time read once the lock is held; a speed it takes
+is logged on the applied-command topic and a yaw rate on the applied-yaw-rate one, its
 verdict is counted, a changed next step is sent as the joint trajectory, and a rejected or
 clamped command is warned about (throttled, one kind each). After a stop, the node waits for
 the tick thread to walk the planner to standing.
@@ -16,12 +17,16 @@ from std_msgs.msg import Float64
 from .command_gate import FLOODED
 from ..model.planner import CLAMPED, REJECTED
 
+#: What a command sets: the target speed, or the target yaw rate.
+SPEED, YAW_RATE = 'speed', 'yaw_rate'
+
 
 class Commands:
     """
     Commands into `planner` for the Activation `run`.
 
-    `applied`: the applied-command Channel; `clock_ns()`: the node clock now (ns);
+    `applied`: {SPEED: the applied-command Channel, YAW_RATE: the applied-yaw-rate one};
+    `clock_ns()`: the node clock now (ns);
     `on_plan_changed()`: sends the trajectory; `warn(key, text)`: the warning throttle.
     """
 
@@ -29,23 +34,32 @@ class Commands:
         self.planner, self.lock, self.run, self.applied = planner, lock, run, applied
         self.clock_ns, self.on_plan_changed, self.warn = clock_ns, on_plan_changed, warn
 
-    def receive(self, value, source, now_ns):
-        """Pass a command from topic `source` that arrived at `now_ns` through the gate."""
+    def receive(self, values, source, now_ns):
+        """
+        Pass a command from topic `source` that arrived at `now_ns` through the gate.
+
+        `values`: {SPEED or YAW_RATE: value}, the speed first; return their CommandResults.
+        """
         gate = self.run.gate
         if gate.admit(now_ns) == FLOODED:
             self.warn('flood', f'{source}: more than {gate.max_rate:g} commands/s; dropping')
             return None
-        return self.command(value, source)
+        return [self.command(value, source, what) for what, value in values.items()]
 
-    def command(self, value, source):
-        """Command `value` (m/s) from `source` (for the warnings); return the CommandResult."""
-        planner = self.planner
+    def command(self, value, source, what=None):
+        """
+        Command `value` from `source` (for the warnings); return the CommandResult.
+
+        `what`: SPEED (m/s, the default) or YAW_RATE (rad/s).
+        """
+        planner, what = self.planner, what or SPEED
+        take = planner.command_yaw_rate if what == YAW_RATE else planner.command
         with self.lock:
             before = planner.plan
             now_ns = self.clock_ns()
-            result = planner.command(value, self.run.plan_time(now_ns))
+            result = take(value, self.run.plan_time(now_ns))
             if result.status != REJECTED:
-                self.applied.publish_and_log(Float64(data=result.applied), now_ns)
+                self.applied[what].publish_and_log(Float64(data=result.applied), now_ns)
         self.run.gate.judged(result.status)
         if planner.plan is not before:              # the next step changed: say so
             self.on_plan_changed()

@@ -18,10 +18,10 @@ from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
-from ..model.frames import pelvis_quaternion, pitch_quaternion
+from ..model.frames import pelvis_quaternion, pose_quaternion
 from ..model.legs import JOINT_ANGLES, PELVIS_ANGLES, PELVIS_CENTRE
-from ..model.step import (COM_X, COM_Y, COM_Z, LEFT_PITCH, LEFT_X, LEFT_Y, LEFT_Z, RIGHT_PITCH,
-                          RIGHT_X, RIGHT_Y, RIGHT_Z)
+from ..model.step import (COM_X, COM_Y, COM_YAW, COM_Z, LEFT_PITCH, LEFT_X, LEFT_Y, LEFT_YAW,
+                          LEFT_Z, RIGHT_PITCH, RIGHT_X, RIGHT_Y, RIGHT_YAW, RIGHT_Z)
 from ..units import NS_PER_S
 
 _STAMP = struct.Struct('<iI')
@@ -71,25 +71,25 @@ class SetpointsCdr:
     def serialize(self, values, sec, nanosec):
         """Return (com, left, right) bytes of a planner row (a list, see step.CHANNELS)."""
         pose = self._pose.serialize
-        left_y, left_w = pitch_quaternion(values[LEFT_PITCH])
-        right_y, right_w = pitch_quaternion(values[RIGHT_PITCH])
-        return (pose(sec, nanosec, values[COM_X], values[COM_Y], values[COM_Z], 0.0, 0.0, 0.0,
-                     1.0),
-                pose(sec, nanosec, values[LEFT_X], values[LEFT_Y], values[LEFT_Z], 0.0, left_y,
-                     0.0, left_w),
-                pose(sec, nanosec, values[RIGHT_X], values[RIGHT_Y], values[RIGHT_Z], 0.0,
-                     right_y, 0.0, right_w))
+        com_yaw = values[COM_YAW]
+        return (pose(sec, nanosec, values[COM_X], values[COM_Y], values[COM_Z], 0.0, 0.0,
+                     math.sin(0.5 * com_yaw), math.cos(0.5 * com_yaw)),
+                pose(sec, nanosec, values[LEFT_X], values[LEFT_Y], values[LEFT_Z],
+                     *pose_quaternion(values[LEFT_PITCH], values[LEFT_YAW])),
+                pose(sec, nanosec, values[RIGHT_X], values[RIGHT_Y], values[RIGHT_Z],
+                     *pose_quaternion(values[RIGHT_PITCH], values[RIGHT_YAW])))
 
     def pelvis(self, values, sec, nanosec):
         """
         Return the pelvis PoseStamped bytes of a row with joints (a list, legs.ROW_WITH_JOINTS).
 
-        Position: the pelvis centre; orientation: R_z(rotation) R_y(tilt) R_x(list).
+        Position: the pelvis centre; orientation: R_z(rotation) R_y(tilt) R_x(list), the
+        rotation about the walking path's heading at the CoM (its yaw added).
         """
         return self._pose.serialize(sec, nanosec, values[_PELVIS_X], values[_PELVIS_Y],
                                     values[_PELVIS_Z],
                                     *pelvis_quaternion(values[_TILT], values[_LIST],
-                                                       values[_ROTATION]))
+                                                       values[_ROTATION] + values[COM_YAW]))
 
 
 class JointStateCdr:

@@ -11,8 +11,9 @@ import numpy as np
 from visualization_msgs.msg import Marker, MarkerArray
 
 from ..model import PlannedStep
-from ..model.frames import pitch_quaternion
-from ..model.step import COM_X, LEFT_PITCH, LEFT_X, RIGHT_PITCH, RIGHT_X
+from ..model.frames import pose_quaternion
+from ..model.step import (COM_X, COM_YAW, LEFT_PITCH, LEFT_X, LEFT_YAW, RIGHT_PITCH, RIGHT_X,
+                          RIGHT_YAW)
 from ..units import NS_PER_S, S_PER_NS
 
 #: Spacing of joint_trajectory points (s): a JointTrajectoryController interpolates between.
@@ -23,17 +24,16 @@ FOOT_COLOURS = ((0.1, 0.4, 1.0), (1.0, 0.3, 0.1))      # left blue, right orange
 COM_COLOUR = (0.1, 0.8, 0.2)
 
 
-def pose_stamped(frame_id, stamp_ns, row, first, pitch=None):
-    """Return a PoseStamped of the position at row[first:first + 3] (and a pitch, if given)."""
+def pose_stamped(frame_id, stamp_ns, row, first, pitch=0.0, yaw=0.0):
+    """Return a PoseStamped of the position at row[first:first + 3], pitched and turned."""
     pose = PoseStamped()
     pose.header.frame_id = frame_id
     pose.header.stamp.sec, pose.header.stamp.nanosec = divmod(int(stamp_ns), NS_PER_S)
     pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = (
         float(row[first]), float(row[first + 1]), float(row[first + 2]))
-    if pitch is None:
-        pose.pose.orientation.w = 1.0
-    else:
-        pose.pose.orientation.y, pose.pose.orientation.w = pitch_quaternion(float(pitch))
+    orientation = pose.pose.orientation
+    orientation.x, orientation.y, orientation.z, orientation.w = pose_quaternion(
+        float(pitch), float(yaw))
     return pose
 
 
@@ -48,23 +48,23 @@ def planned_path(plan, origin_ns, frame_id, stamp):
         stride = max(1, len(planned.times) // PATH_POSES_PER_STEP)
         for tau, row in zip(planned.times[::stride], planned.values[::stride]):
             stamp_ns = origin_ns + (planned.start_time + tau) * NS_PER_S
-            path.poses.append(pose_stamped(frame_id, stamp_ns, row, COM_X))
+            path.poses.append(pose_stamped(frame_id, stamp_ns, row, COM_X, yaw=row[COM_YAW]))
     return path
 
 
 def gait_markers(row, header, foot_cor_distance):
     """Return the feet (boxes as long as the foot, pitched) and the CoM (a sphere) of a row."""
     markers = MarkerArray()
-    for ident, (first, pitch, colour) in enumerate((
-            (LEFT_X, row[LEFT_PITCH], FOOT_COLOURS[0]),
-            (RIGHT_X, row[RIGHT_PITCH], FOOT_COLOURS[1]),
-            (COM_X, None, COM_COLOUR))):
+    for ident, (first, pitch, yaw, colour) in enumerate((
+            (LEFT_X, row[LEFT_PITCH], row[LEFT_YAW], FOOT_COLOURS[0]),
+            (RIGHT_X, row[RIGHT_PITCH], row[RIGHT_YAW], FOOT_COLOURS[1]),
+            (COM_X, None, row[COM_YAW], COM_COLOUR))):
         marker = Marker()
         marker.header = header
         marker.ns, marker.id = 'saddle_planner', ident
         marker.type = Marker.CUBE if pitch is not None else Marker.SPHERE
         marker.action = Marker.ADD
-        marker.pose = pose_stamped(header.frame_id, 0, row, first, pitch).pose
+        marker.pose = pose_stamped(header.frame_id, 0, row, first, pitch or 0.0, yaw).pose
         marker.scale.x, marker.scale.y, marker.scale.z = (
             (2.0 * foot_cor_distance, 0.09, 0.02) if pitch is not None else (0.08, 0.08, 0.08))
         marker.color.r, marker.color.g, marker.color.b = colour

@@ -27,7 +27,7 @@ from std_srvs.srv import Trigger
 
 from . import housekeeping, parameter_routing, realtime, status
 from .activation import Activation
-from .commands import Commands
+from .commands import Commands, SPEED, YAW_RATE
 from .descriptors import declare_all
 from .entities import Entities
 from .lifecycle import guard_change_state, said_if_raised
@@ -43,9 +43,10 @@ from ..model.planner import Playhead
 from ..session import NODE_NAME
 from ..settings import settings_from, SPECS
 
-#: The speed a message of each command topic asks for (m/s).
-COMMANDED_SPEED = {session.TARGET_SPEED: lambda msg: msg.data,
-                   session.CMD_VEL: lambda msg: msg.linear.x}
+#: What a message of each command topic asks for: {SPEED: m/s, YAW_RATE: rad/s}.
+COMMANDED = {session.TARGET_SPEED: lambda msg: {SPEED: msg.data},
+             session.CMD_VEL: lambda msg: {SPEED: msg.linear.x, YAW_RATE: msg.angular.z},
+             session.TARGET_YAW_RATE: lambda msg: {YAW_RATE: msg.data}}
 #: Longest walk to standing that deactivation waits for (s): from the top speed, several steps.
 STOP_WALK_LIMIT = 10.0
 
@@ -119,7 +120,7 @@ class PlannerNode(LifecycleNode):
     def _create_entities(self):
         """Create every publisher and subscription the session contract names, and ~/stop."""
         self._entities = Entities(
-            self, {topic: functools.partial(self._receive, COMMANDED_SPEED[topic])
+            self, {topic: functools.partial(self._receive, COMMANDED[topic])
                    for topic in session.COMMANDS},
             self.settings.planner.joints, services={'~/stop': (Trigger, self._on_stop)})
         self._stream = SetpointStream(self._entities, self.settings)
@@ -140,8 +141,9 @@ class PlannerNode(LifecycleNode):
         self._plan_ahead = PlanAhead(self.planner, self._plan_lock, self._on_plan_error,
                                      on_planned=self._publish_trajectory,
                                      on_start=self._configure_planning_thread)
-        self._commands = Commands(self.planner, self._plan_lock, self._run,
-                                  self._entities[session.APPLIED_COMMAND], self._now_ns,
+        applied = {SPEED: self._entities[session.APPLIED_COMMAND],
+                   YAW_RATE: self._entities[session.APPLIED_YAW_RATE]}
+        self._commands = Commands(self.planner, self._plan_lock, self._run, applied, self._now_ns,
                                   self._publish_trajectory, self._warn_throttled)
         if settings.initial_speed > 0.0:
             self._commands.command(settings.initial_speed, 'initial_speed')
@@ -268,12 +270,12 @@ class PlannerNode(LifecycleNode):
             self._warn_throttled('tick', f'tick failed: {error!r}')
 
     # ---- commands ---------------------------------------------------------------------
-    def _receive(self, speed_of, channel, msg):
+    def _receive(self, commanded, channel, msg):
         try:
             now_ns = self._now_ns()
             channel.publish_and_log(msg, now_ns)            # logged as received, bad ones too
             if self.planner is not None and self._ticker is not None:
-                self._commands.receive(speed_of(msg), channel.name, now_ns)
+                self._commands.receive(commanded(msg), channel.name, now_ns)
         except Exception as error:
             self._warn_throttled('receive', f'{channel.name}: command not handled: {error!r}')
 

@@ -6,10 +6,12 @@ from continuity import planned_segments, TURNING_POSITIONS, velocity_jump_ratio
 import numpy as np
 import pytest
 
-from saddle_planner.model import gait_parameters, PlannerOptions, Standing, StepPlanner, SubjectParameters
+from saddle_planner.model import (gait_parameters, PlannerOptions, Standing, StepPlanner,
+                                  SubjectParameters)
 from saddle_planner.model.planner import CLAMPED, REJECTED
-from saddle_planner.model.step import (COM_VX, COM_VY, COM_X, COM_Y, COM_YAW, LEFT_X, LEFT_Y, LEFT_YAW, LEFT_Z,
-                                       RIGHT_X, RIGHT_Y, RIGHT_YAW, RIGHT_Z, StepShape)
+from saddle_planner.model.step import (COM_VX, COM_VY, COM_X, COM_Y, COM_YAW, LEFT_X, LEFT_Y,
+                                       LEFT_YAW, LEFT_Z, RIGHT_X, RIGHT_Y, RIGHT_YAW, RIGHT_Z,
+                                       StepShape)
 from saddle_planner.model.turning import heading, path
 
 pytestmark = pytest.mark.unit
@@ -151,8 +153,8 @@ def test_standing_after_a_turn_keeps_the_pose_it_stopped_in():
     # The feet stand side by side across the heading, the stance width apart.
     across = np.array([-math.sin(heading_), math.cos(heading_)])
     gap = rows[-1, [LEFT_X, LEFT_Y]] - rows[-1, [RIGHT_X, RIGHT_Y]]
-    assert gap @ across > 0.05 and abs(gap @ np.array([math.cos(heading_),
-                                                        math.sin(heading_)])) < 1e-9
+    along = np.array([math.cos(heading_), math.sin(heading_)])
+    assert gap @ across > 0.05 and abs(gap @ along) < 1e-9
 
 
 def test_yaw_rate_commands_are_checked_and_clamped_with_reasons():

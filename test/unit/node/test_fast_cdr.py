@@ -11,7 +11,8 @@ from rosbags.typesys import get_typestore, Stores
 from saddle_planner.model.frames import quaternion_pelvis
 from saddle_planner.model.legs import (DEFAULT_JOINT_NAMES, JOINT_ANGLES, PELVIS_ANGLES,
                                        PELVIS_CENTRE, ROW_WITH_JOINTS)
-from saddle_planner.model.step import COM_X, LEFT_PITCH, LEFT_X, RIGHT_PITCH, RIGHT_X
+from saddle_planner.model.step import (COM_X, COM_YAW, LEFT_PITCH, LEFT_X, LEFT_YAW, RIGHT_PITCH,
+                                       RIGHT_X, RIGHT_YAW)
 from saddle_planner.node.fast_cdr import (JointStateCdr, JointTrajectoryCdr, PoseStampedCdr,
                                           SetpointsCdr)
 from saddle_planner.node.messages import pose_stamped
@@ -82,20 +83,24 @@ def test_setpoints_bytes_are_the_poses_of_the_row(frame):
         sec, nanosec = divmod(stamp_ns, 1_000_000_000)
         com, left, right = (deserialize_message(data, PoseStamped)
                             for data in cdr.serialize(row, sec, nanosec))
-        assert com == pose_stamped(frame, stamp_ns, row, COM_X)
-        assert left == pose_stamped(frame, stamp_ns, row, LEFT_X, row[LEFT_PITCH])
-        assert right == pose_stamped(frame, stamp_ns, row, RIGHT_X, row[RIGHT_PITCH])
+        assert com == pose_stamped(frame, stamp_ns, row, COM_X, 0.0, row[COM_YAW])
+        assert left == pose_stamped(frame, stamp_ns, row, LEFT_X, row[LEFT_PITCH], row[LEFT_YAW])
+        assert right == pose_stamped(frame, stamp_ns, row, RIGHT_X, row[RIGHT_PITCH],
+                                     row[RIGHT_YAW])
         pelvis = deserialize_message(cdr.pelvis(row, sec, nanosec), PoseStamped)
         assert pelvis.header == com.header
         p, q = pelvis.pose.position, pelvis.pose.orientation
         assert [p.x, p.y, p.z] == row[PELVIS_CENTRE]
         assert math.isclose(q.x ** 2 + q.y ** 2 + q.z ** 2 + q.w ** 2, 1.0, rel_tol=1e-12)
         # tilt within +-2 rad may pass pi / 2: compare rotations, not angles.
-        expected = rotation(*row[JOINT_ANGLES][PELVIS_ANGLES])
+        # The pelvis turns with the path's heading at the CoM (its rotation is about it).
+        tilt, list_, turn = row[JOINT_ANGLES][PELVIS_ANGLES]
+        expected = rotation(tilt, list_, turn + row[COM_YAW])
         assert np.abs(quaternion_matrix(q.x, q.y, q.z, q.w) - expected).max() < 1e-12
-        if abs(row[JOINT_ANGLES][PELVIS_ANGLES][0]) < 1.5:
-            assert np.allclose(quaternion_pelvis(q.x, q.y, q.z, q.w),
-                               row[JOINT_ANGLES][PELVIS_ANGLES], atol=1e-9)
+        if abs(tilt) < 1.5:
+            decoded = np.array(quaternion_pelvis(q.x, q.y, q.z, q.w))
+            difference = decoded - (tilt, list_, turn + row[COM_YAW])
+            assert np.abs(np.angle(np.exp(1j * difference))).max() < 1e-9
 
 
 def rotation(tilt, list_, yaw):
