@@ -101,13 +101,13 @@ def ffmpeg_path():
 
 def planned_walk(subject, profile, duration, options, title=None):
     """
-    Plan a walk from standing with the (t, speed) profile, as `gait generate` does.
+    Plan a walk from standing with the (t, speed[, yaw_rate]) profile, as `gait generate` does.
 
     `title` defaults to the subject's name and the profile's first speeds.
     """
     from ..model.profiles import run_profile
     if title is None:
-        speeds = ', '.join(f'{speed:g}' for _, speed in profile[:4])
+        speeds = ', '.join(f'{row[1]:g}' for row in profile[:4])
         title = f'planned: {subject.name}, {speeds}{" ..." if len(profile) > 4 else ""} m/s'
     times, values, phase, _, _ = run_profile(subject, profile, DATA_RATE, duration, options)
     return Walk(times, values, values[:, JOINT_ANGLES], phase, subject, title,

@@ -11,8 +11,10 @@ from .human_likeness import measure_gait  # noqa: E402
 from ..model import gait_feasibility, gait_parameters  # noqa: E402
 from ..model.legs import (  # noqa: E402
     JOINT_ANGLES, PELVIS_CENTRE, PELVIS_LIST, PELVIS_ROTATION, PELVIS_TILT, sample_joints)
+from ..model.profiles import run_profile  # noqa: E402
 from ..model.step import (  # noqa: E402
-    COM_X, COM_Y, COM_Z, DOUBLE_SUPPORT, LEFT_PITCH, LEFT_SUPPORT, LEFT_X, LEFT_Z, STANDING)
+    COM_X, COM_Y, COM_Z, DOUBLE_SUPPORT, LEFT_PITCH, LEFT_SUPPORT, LEFT_X, LEFT_YAW, LEFT_Z,
+    RIGHT_X, RIGHT_YAW, RIGHT_Z, STANDING)
 from ..model.stride import steady_steps  # noqa: E402
 
 
@@ -200,3 +202,35 @@ def plot_fit(subject, measured, regressions, out_dir):
         axis.legend(fontsize=7)
     figure.suptitle(f'{subject.name}: regressions')
     return [save_figure(figure, out_dir, 'fit_regressions.png')]
+
+
+def plot_walk(subject, profile, duration, options, out_dir, rate=100.0):
+    """
+    Draw a profile's planned walk from above (`gait plot --profile`); return the PNG's path.
+
+    The CoM path, and each footprint where the foot stands flat: a foot-long bar along its
+    heading (left blue, right orange), so that a turn shows the feet placed and turned along
+    it, the inside foot's steps shorter.
+    """
+    os.makedirs(out_dir, exist_ok=True)
+    _, values, _, _, _ = run_profile(subject, profile, rate, duration, options)
+    figure, axes = plt.subplots(figsize=(7.5, 7.5))
+    axes.plot(values[:, COM_X], values[:, COM_Y], color='0.3', linewidth=1.0, label='CoM')
+    half = subject.foot_cor_distance
+    for (x, z, yaw), colour, label in (((LEFT_X, LEFT_Z, LEFT_YAW), 'tab:blue', 'left foot'),
+                                       ((RIGHT_X, RIGHT_Z, RIGHT_YAW), 'tab:orange',
+                                        'right foot')):
+        flat = values[:, z] == 0.0
+        landings = np.flatnonzero(flat & ~np.concatenate(([False], flat[:-1])))
+        for i, row in enumerate(values[landings]):
+            dx, dy = half * np.cos(row[yaw]), half * np.sin(row[yaw])
+            axes.plot([row[x] - dx, row[x] + dx], [row[x + 1] - dy, row[x + 1] + dy],
+                      color=colour, linewidth=3.0, solid_capstyle='butt',
+                      label=label if i == 0 else None)
+    axes.set_aspect('equal', adjustable='datalim')
+    rows = ', '.join(f'{row[0]:g} s: {row[1]:g} m/s' + (f' {row[2]:+g} rad/s' if len(row) > 2
+                                                        else '') for row in profile[:4])
+    axes.set(title=f'planned walk from above: {subject.name}\n{rows}'
+             f'{" ..." if len(profile) > 4 else ""}', xlabel='x (m)', ylabel='y (m)')
+    axes.legend(fontsize=8)
+    return save_figure(figure, out_dir, 'walk_transverse.png')

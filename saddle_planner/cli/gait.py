@@ -163,6 +163,14 @@ def command_generate(args):
 
 
 def command_plot(args):
+    if args.bag and args.profile:
+        raise UsageError('--bag and --profile are two sources; give one')
+    if args.profile:
+        from ..analysis.plots import plot_walk
+        profile = read_profile(args.profile)
+        print(plot_walk(load_subject(args.subject, args.readings), profile, profile[-1][0],
+                        PlannerOptions(gait=gait_options(args)), args.out))
+        return 0
     if args.bag:
         from ..analysis.session_plot import plot_session
         for path in plot_session(args.bag, args.out):
@@ -347,7 +355,8 @@ def build_parser():
               '[--rate HZ] [--subject FILE] [--a-y-law LAW]',
         description='Run the step planner offline, as the node would, from standing, and write '
                     'its setpoints to a CSV: t, CoM position and velocity, both feet (x, y, z, '
-                    'pitch), phase and step speed, in SI units (m, m/s, rad). Give either a '
+                    'pitch), phase and step speed, the pelvis and joints, and the headings of '
+                    'the path at the CoM and feet, in SI units (m, m/s, rad). Give either a '
                     'constant speed and a duration, or a speed profile.',
         epilog='examples: gait generate --speed 1.2 --duration 10 --out walk.csv; '
                'gait generate --profile ramp.csv --rate 500 --out ramp.csv',
@@ -359,7 +368,8 @@ def build_parser():
                           help='seconds to sample at --speed')
     varying = generate.add_argument_group('a speed profile (instead of --speed/--duration)')
     varying.add_argument('--profile', metavar='FILE',
-                         help='CSV of `t,speed` rows (s, m/s; 0 = stand); runs to its last t')
+                         help='CSV of `t,speed` or `t,speed,yaw_rate` rows (s, m/s, rad/s; 0 '
+                              '= stand; + turns left); runs to its last t')
     generate.add_argument('--rate', type=float, default=100.0, metavar='HZ',
                           help='samples per second, 0-10000')
     generate.add_argument('--out', required=True, metavar='FILE.csv', help='the CSV to write')
@@ -369,6 +379,9 @@ def build_parser():
     plot = commands.add_parser('plot', help="PNG figures like the paper's, or of a session")
     plot.add_argument('--speeds', default=DEFAULT_SPEEDS, help='comma-separated m/s')
     plot.add_argument('--bag', metavar='BAG', help='plot a logged session instead')
+    plot.add_argument('--profile', metavar='FILE',
+                      help='plot the walk of a `t,speed[,yaw_rate]` profile from above instead '
+                           '(the CoM path and the footprints, turning or straight)')
     plot.add_argument('--out', required=True, metavar='DIR')
     common(plot)
     plot.set_defaults(run=command_plot)

@@ -1,8 +1,10 @@
 """
-`speed_profile`: publish `target_speed` from a `t,speed` CSV or a named preset.
+`speed_profile`: publish `target_speed` (and `target_yaw_rate`) from a CSV or a named preset.
 
-A newcomer's way to watch the planner change speed. It republishes the current speed at
-`--rate` Hz (so the planner's command timeout stays quiet) and exits after the last row, or with
+A newcomer's way to watch the planner change speed and turn. The CSV has `t,speed` rows, or
+`t,speed,yaw_rate` rows (as for gait generate). It republishes the current speed at `--rate` Hz
+(so the planner's command timeout stays quiet), and the current yaw rate with it where the
+profile has yaw rates (0 on a row without one), and exits after the last row, or with
 status 1 once nothing has subscribed to `target_speed` for `--no-planner-timeout` seconds (the
 planner has gone, or was never there).
 """
@@ -27,21 +29,24 @@ PRESETS = {
     + [(15.0, 1.6)] + [(15.0 + 0.1 * i, 1.6 - 0.01 * i) for i in range(1, 101)]
     + [(27.0, 0.0), (32.0, 0.0)],
     'stop': [(0.0, 0.0), (1.0, 0.0)],
+    # walk, turn left on a 3.3 m radius (1.0 m/s at 0.3 rad/s), then right, straighten, stop
+    'turn': [(0.0, 0.8, 0.0), (4.0, 1.0, 0.3), (14.0, 1.0, -0.3), (24.0, 0.8, 0.0),
+             (28.0, 0.0, 0.0), (33.0, 0.0, 0.0)],
 }
 
 
-def speed_at(profile, t):
-    """Return the speed of the last row at or before `t` (the first row's before it)."""
-    speed = profile[0][1]
-    for row_t, row_speed in profile:
-        if row_t > t:
+def row_at(profile, t):
+    """Return the last row at or before `t` (the first row before it)."""
+    current = profile[0]
+    for row in profile:
+        if row[0] > t:
             break
-        speed = row_speed
-    return speed
+        current = row
+    return current
 
 
 class SpeedProfile(Node):
-    """Publishes the profile's speed on `target_speed` at a fixed rate."""
+    """Publishes the profile's speed on `target_speed` (and yaw rate) at a fixed rate."""
 
     def __init__(self, profile, rate, loop, no_planner_timeout):
         super().__init__('speed_profile')
@@ -50,6 +55,10 @@ class SpeedProfile(Node):
         self.last_heard = time.monotonic()          # when a subscriber was last seen
         self.abandoned = False
         self.publisher = self.create_publisher(Float64, 'target_speed', 10)
+        self.turns = any(len(row) > 2 for row in profile)
+        self.yaw_publisher = (self.create_publisher(Float64, 'target_yaw_rate', 10)
+                              if self.turns else None)
+        self.yaw_message = Float64()
         self.start_ns = self.get_clock().now().nanoseconds
         self.finished = False
         self.message = Float64()
@@ -69,8 +78,12 @@ class SpeedProfile(Node):
                 self.finished = True
                 return
             t %= max(end, 1e-3)
-        self.message.data = float(speed_at(self.profile, t))
+        row = row_at(self.profile, t)
+        self.message.data = float(row[1])
         self.publisher.publish(self.message)
+        if self.turns:
+            self.yaw_message.data = float(row[2]) if len(row) > 2 else 0.0
+            self.yaw_publisher.publish(self.yaw_message)
 
 
 def main(args=None):
@@ -79,7 +92,8 @@ def main(args=None):
     parser = OneLineParser(prog='speed_profile', description=__doc__.splitlines()[1])
     source = parser.add_mutually_exclusive_group()
     source.add_argument('--preset', choices=sorted(PRESETS), default='demo')
-    source.add_argument('--csv', metavar='FILE', help='a `t,speed` CSV (as for gait generate)')
+    source.add_argument('--csv', metavar='FILE', help='a `t,speed` or `t,speed,yaw_rate` CSV '
+                                                      '(as for gait generate)')
     parser.add_argument('--rate', type=float, default=20.0, help='publish rate (Hz)')
     parser.add_argument('--loop', action='store_true', help='start over after the last row')
     parser.add_argument('--no-planner-timeout', type=float, default=10.0, metavar='S',

@@ -114,7 +114,7 @@ def test_generate_constant_speed(tmp_path):
                              'left_knee_flexion', 'left_ankle_dorsiflexion', 'right_hip_flexion',
                              'right_hip_abduction', 'right_knee_flexion',
                              'right_ankle_dorsiflexion', 'pelvis_tilt', 'pelvis_list',
-                             'pelvis_rotation']
+                             'pelvis_rotation', 'com_yaw', 'left_yaw', 'right_yaw']
     assert len(rows) == 1601
     # Joint angles in rad: the knee flexes in swing, as the legs' IK of the same row says.
     knee = np.array([float(r['left_knee_flexion']) for r in rows])
@@ -153,6 +153,40 @@ def test_generate_profile_with_stop(tmp_path):
     assert np.abs(np.diff(columns['left_z'])).max() < 0.02
 
 
+def test_generate_a_turning_profile_old_rows_walking_straight(tmp_path):
+    profile = tmp_path / 'turn.csv'
+    # A t,speed row among t,speed,yaw_rate ones walks straight (yaw rate 0); 3 rad/s is beyond
+    # the default subject's turn limits and reported clamped.
+    profile.write_text('t,speed,yaw_rate\n0.0,1.0,0.25\n8.0,1.0\n12.0,1.0,3.0\n14.0,0.0,0.0\n'
+                       '20.0,0.0,0.0\n')
+    out = tmp_path / 'turn_out.csv'
+    result = gait('generate', '--profile', profile, '--rate', '200', '--out', out)
+    assert result.returncode == 0, result.stderr
+    assert 'at t = 12.0 s: yaw_rate: 3.0 rad/s is beyond the turn limit' in result.stderr
+    rows = read_csv(out)
+    t = np.array([float(r['t']) for r in rows])
+    yaw = {k: np.array([float(r[k]) for r in rows])
+           for k in ('com_yaw', 'left_yaw', 'right_yaw')}
+    turning = (t > 4.0) & (t < 8.0)          # 1.0 m/s at 0.25 rad/s, steady
+    assert np.polyfit(t[turning], yaw['com_yaw'][turning], 1)[0] == pytest.approx(0.25,
+                                                                                  rel=0.02)
+    straight = (t > 10.0) & (t < 12.0)       # the t,speed row: straight again
+    assert np.ptp(yaw['com_yaw'][straight]) < 1e-6
+    assert rows[-1]['phase'] == 'standing'
+    assert yaw['left_yaw'][-1] == yaw['right_yaw'][-1] == yaw['com_yaw'][-1] > 1.0
+
+
+def test_plot_a_turning_profile_from_above(tmp_path):
+    profile = tmp_path / 'turn.csv'
+    profile.write_text('t,speed,yaw_rate\n0.0,0.8,0.3\n12.0,0.0,0.0\n16.0,0.0,0.0\n')
+    result = gait('plot', '--profile', profile, '--out', tmp_path / 'figures')
+    assert result.returncode == 0, result.stderr
+    png = tmp_path / 'figures' / 'walk_transverse.png'
+    assert result.stdout.strip() == str(png) and png.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+    both = gait('plot', '--profile', profile, '--bag', tmp_path, '--out', tmp_path)
+    assert both.returncode == 2 and 'give one' in both.stderr
+
+
 def test_generate_clamped_command_is_reported(tmp_path):
     out = tmp_path / 'fast.csv'
     result = gait('generate', '--speed', '2.2', '--duration', '2', '--out', out)
@@ -161,10 +195,12 @@ def test_generate_clamped_command_is_reported(tmp_path):
 
 
 @pytest.mark.parametrize('content, message', [
-    ('t,speed\n0.0,1.0\nx,1.0\n', 'profile.csv:3: `t,speed` must be numbers'),
+    ('t,speed\n0.0,1.0\nx,1.0\n', 'profile.csv:3: `t,speed[,yaw_rate]` must be numbers'),
     ('t,speed\n1.0,1.0\n0.5,1.0\n', 'profile.csv:3: t = 0.5 goes back in time'),
     ('0.0,-1.0\n', "profile.csv:1: speed = '-1.0'"),
-    ('0.0,1.0,3\n', 'expected two fields'),
+    ('0.0,1.0,0.3,4\n', 'profile.csv:1: expected two fields `t,speed` or three '
+                        '`t,speed,yaw_rate`, got 4'),
+    ('t,speed,yaw_rate\n0.0,1.0,0.1\n2.0,1.0,nan\n', "profile.csv:3: yaw_rate = 'nan'"),
     ('t,speed\n', 'no `t,speed` rows'),
 ])
 def test_generate_bad_profile(tmp_path, content, message):

@@ -2,8 +2,10 @@
 
 import math
 import re
+import subprocess
+import sys
 
-from conftest import gait
+from conftest import gait, python_env
 from geometry_msgs.msg import PoseStamped, Twist
 import numpy as np
 import pytest
@@ -27,7 +29,7 @@ def yaw_of(message):
 
 @pytest.fixture(scope='module')
 def turning_session(tmp_path_factory):
-    """A logged session: cmd_vel 0.8 m/s turning 0.3 rad/s, bad yaw rates, a stop."""
+    """Log a session: cmd_vel 0.8 m/s turning 0.3 rad/s, bad yaw rates, a stop."""
     ensure_rclpy()
     root = tmp_path_factory.mktemp('turning')
     namespace = unique_namespace()
@@ -116,3 +118,23 @@ def test_replan_reproduces_the_turning_session(turning_session):
         angles = [float(value) for value in re.findall(r' ([-+.e\d]+) rad', line)]
         assert angles and max(angles) < 1e-12, line
     assert 'yaw' in lines[0]
+
+
+def test_the_turn_preset_of_speed_profile_turns_the_planner(probe, tmp_path):
+    received = probe.subscribe('com_setpoint', PoseStamped)
+    yaw_rates = probe.subscribe('target_yaw_rate', Float64)
+    planner = PlannerProcess(tmp_path, probe.namespace, '-p', 'log.enabled:=false', '-p',
+                             'initial_speed:=0.0')
+    command = [sys.executable, '-m', 'saddle_planner.node.speed_profile', '--preset', 'turn',
+               '--ros-args', '-r', f'__ns:={probe.namespace}']
+    runner = subprocess.Popen(command, env=python_env(), stdout=subprocess.PIPE,
+                              stderr=subprocess.STDOUT, text=True)
+    try:
+        assert probe.spin_until(lambda: len(received) > 0, 20.0), planner.output()
+        # The preset turns left at 0.3 rad/s from 4 s: the CoM's heading passes 1 rad.
+        assert probe.spin_until(lambda: yaw_of(received[-1][1]) > 1.0, 25.0), planner.output()
+        assert {m.data for _, m in yaw_rates} >= {0.0, 0.3}
+    finally:
+        runner.kill()
+        runner.communicate(timeout=20)
+        assert planner.stop() == 0, planner.output()
