@@ -229,8 +229,8 @@ def plot_walk(subject, profile, duration, options, out_dir, rate=100.0):
                       label=label if i == 0 else None)
     axes.set_aspect('equal', adjustable='datalim')
     rows = ', '.join(f'{row[0]:g} s: {row[1]:g} m/s' + (f' {row[2]:+g} rad/s' if len(row) > 2
-                                                        else '') for row in profile[:4])
+                                                        else '') for row in profile[:3])
     axes.set(title=f'planned walk from above: {subject.name}\n{rows}'
-             f'{" ..." if len(profile) > 4 else ""}', xlabel='x (m)', ylabel='y (m)')
+             f'{" ..." if len(profile) > 3 else ""}', xlabel='x (m)', ylabel='y (m)')
     axes.legend(fontsize=8)
     return save_figure(figure, out_dir, 'walk_transverse.png')

@@ -181,6 +181,17 @@ class PlannedStep:
         return self.values[i] + (tau - self.times[i])[:, None] * self._slopes[i]
 
 
+def _steady_unrolled(step):
+    """
+    Return whether a step is steady but for its path's curvature.
+
+    Its legs are a steady step's: they are solved in the path's unrolled coordinates, which the
+    curvature does not change (turning.py), so feasibility has checked them.
+    """
+    return step.before == step.after and replace(
+        step.shape, curvature_start=0.0, curvature_end=0.0) == STRAIGHT
+
+
 def _local_rows(step, times, joints):
     """Rows of `step` at sorted `times`, step-local: x from its support foot, its path laid."""
     values, phase = evaluate_with_joints(step, times) if joints else step.evaluate(times)
@@ -552,7 +563,8 @@ class StepPlanner:
         speed = v1
         for _ in range(REACH_RETRIES + 1):
             step = self._step(start, before, self._gait(speed))
-            if step.steady or not self.options.gait.check_legs or not step_limits(step):
+            if (step.steady or _steady_unrolled(step) or not self.options.gait.check_legs
+                    or not step_limits(step)):
                 return step             # a steady gait's legs were checked by feasibility
             speed = v0 + (speed - v0) / 2.0
             if (speed - fallback) * (v1 - fallback) <= 0.0:
