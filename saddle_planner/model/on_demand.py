@@ -16,7 +16,7 @@ import numpy as np
 
 from .step import (CHANNELS, COM_VX, COM_VY, COM_VZ, COM_X, COM_Y, COM_Z, CYCLE,
                    DOUBLE_SUPPORT, LEFT, LEFT_SUPPORT, LEFT_X, RIGHT_SUPPORT, RIGHT_X,
-                   smootherstep, smootherstep_rate, SPEED, StepStart)
+                   smootherstep, smootherstep_rate, SPEED, StepStart, STRAIGHT)
 from .subject import SubjectParameters
 
 #: Share of the way from the feet's midline to the support foot's CoR that the CoM sways over
@@ -45,10 +45,12 @@ class RestStep:
     `support_side` (LEFT/RIGHT) names the foot that stays at `support` (x, y); `duration` and
     `swing_time` (s) come from the subject's gait at the on-demand speed (planner.py), `speed`
     is that speed (the SPEED channel while the step plays). The interface is Step's where the
-    planner and the legs use it: start, duration, kind ('rest'), subject, evaluate(tau).
+    planner and the legs use it: start, duration, kind ('rest'), subject, evaluate(tau), and
+    a shape (STRAIGHT: a step on demand walks along the path's +x, it never turns).
     """
 
     kind = 'rest'
+    shape = STRAIGHT
 
     def __init__(self, subject, time, support_side, support, swing_from, swing_to, duration,
                  swing_time, speed, heel_rise=0.0):
@@ -65,6 +67,9 @@ class RestStep:
         #: Length of the step: how far ahead of the support foot the swing foot lands (m).
         self.length = swing_to[0] - support[0]
         self.closes = self.length == 0.0
+        #: How far the CoM moves along the path: from rest midway between the feet to rest
+        #: midway between them again (PlannedStep.end_pose).
+        self.travel = (swing_to[0] - swing_from[0]) / 2.0
         (x0, y0), (x1, y1) = self._rest(swing_from), self._rest(swing_to)
         self._com = ((x0, x1), (y0, y1), (
             rest_height(subject, abs(support[1] - swing_from[1]), abs(support[0] - swing_from[0])),

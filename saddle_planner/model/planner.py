@@ -27,6 +27,7 @@ from .on_demand import RestStep
 from .step import (CHANNELS, COM_X, CYCLE, DOUBLE_SUPPORT, GaitEnd, LEFT, LEFT_X, LEFT_Y,
                    RIGHT_X, RIGHT_Y, SPEED, STANDING, Step, StepShape, StepStart, STRAIGHT)
 from .subject import SubjectParameters
+from .turning import compose, map_rows, path_end, place, turning
 
 ACCEPTED, CLAMPED, REJECTED = 'accepted', 'clamped', 'rejected'
 #: A trigger taken while a step is under way, for when that step ends (on_demand.queue).
@@ -170,18 +171,27 @@ class PlannedStep:
     _grid_cache_size = 64
     MAX_GRID_SAMPLES = 2000
 
-    def __init__(self, step: Step, sample_rate: float, joints: bool = False):
+    def __init__(self, step: Step, sample_rate: float, joints: bool = False, pose=None):
         self.step = step
         self.start_time = step.start.time
         self.end_time = step.start.time + step.duration
         sample_rate = min(sample_rate, self.MAX_GRID_SAMPLES / step.duration)
         self.rate = sample_rate
-        self.times, relative, self.phase, self._slopes = self._grid(step, sample_rate, joints)
+        #: Where the step's path piece begins: (x, y, heading) in the plan's frame; the default
+        #: is a straight walk along +x (turning.py).
+        self.pose = (step.start.support_x, 0.0, 0.0) if pose is None else pose
+        self.times, relative, self.phase, slopes = self._grid(step, sample_rate, joints)
         values = relative.copy()
-        for column in _x_columns(joints):
-            values[:, column] += step.start.support_x
-        self.values = values
+        place(values, self.pose, joints)
+        if self.pose[2] != 0.0:         # turned: the slopes turn with the rows
+            slopes = np.diff(values, axis=0) / np.diff(self.times)[:, None]
+        self.values, self._slopes = values, slopes
         self._last = len(self.times) - 2
+
+    @property
+    def end_pose(self):
+        """Return the path pose (x, y, heading) where this step's path piece ends."""
+        return compose(self.pose, path_end(self.step.shape, self.step.travel))
 
     @classmethod
     def _grid(cls, step, sample_rate, joints):
@@ -199,9 +209,7 @@ class PlannedStep:
             times = np.append(times, step.duration)
         else:
             times[-1] = step.duration
-        values, phase = evaluate_with_joints(step, times) if joints else step.evaluate(times)
-        for column in _x_columns(joints):
-            values[:, column] -= start.support_x
+        values, phase = _local_rows(step, times, joints)
         slopes = np.diff(values, axis=0) / np.diff(times)[:, None]
         for array in (times, values, phase, slopes):
             array.flags.writeable = False
@@ -209,6 +217,13 @@ class PlannedStep:
         if len(cls._grids) > cls._grid_cache_size:
             cls._grids.popitem(last=False)
         return grid
+
+    def exact(self, tau, joints=False):
+        """Return the rows and phase codes at sorted `tau` (s from step start), not gridded."""
+        values, phase = _local_rows(self.step, np.atleast_1d(np.asarray(tau, dtype=float)),
+                                    joints)
+        place(values, self.pose, joints)
+        return values, phase
 
     def lookup(self, t: float):
         """Return the interpolated row (see StepPlanner.row_width) and phase code at time `t`."""
@@ -226,6 +241,27 @@ class PlannedStep:
         return self.values[i] + (tau - self.times[i])[:, None] * self._slopes[i]
 
 
+def _steady_unrolled(step):
+    """
+    Return whether a step is steady but for its path's curvature.
+
+    Its legs are a steady step's: they are solved in the path's unrolled coordinates, which the
+    curvature does not change (turning.py), so feasibility has checked them.
+    """
+    return step.before == step.after and replace(
+        step.shape, curvature_start=0.0, curvature_end=0.0) == STRAIGHT
+
+
+def _local_rows(step, times, joints):
+    """Rows of `step` at sorted `times`, step-local: x from its support foot, its path laid."""
+    values, phase = evaluate_with_joints(step, times) if joints else step.evaluate(times)
+    for column in _x_columns(joints):
+        values[:, column] -= step.start.support_x
+    if turning(step.shape):
+        map_rows(values, step.shape, step.travel, joints)
+    return values, phase
+
+
 def _x_columns(joints):
     """Return the forward positions of a row (a step grid holds them from its support foot)."""
     return (COM_X, LEFT_X, RIGHT_X) + ((PELVIS_CENTRE.start,) if joints else ())
@@ -235,8 +271,10 @@ class Standing:
     """Standing still: constant channels until a speed command arrives."""
 
     def __init__(self, subject: SubjectParameters, time: float, feet_x: float,
-                 left_y: float, right_y: float, joints: bool = False):
+                 left_y: float, right_y: float, joints: bool = False, pose=None):
         self.start_time, self.end_time = time, math.inf
+        #: The path pose (x, y, heading) at the feet (arc length feet_x): where a walk stopped.
+        self.pose = (feet_x, 0.0, 0.0) if pose is None else pose
         self.stance = GaitEnd.stand(subject, abs(left_y - right_y))
         row = np.zeros(ROW_WITH_JOINTS if joints else len(CHANNELS))
         row[COM_X:COM_X + 3] = feet_x, (left_y + right_y) / 2.0, self.stance.z_max
@@ -245,6 +283,11 @@ class Standing:
         if joints:
             angles, _, centre = leg_angles(subject, row[None, :len(CHANNELS)], STANDING_EVENTS)
             row[JOINT_ANGLES], row[PELVIS_CENTRE] = angles[0], centre[0]
+        if self.pose != (feet_x, 0.0, 0.0):     # after a turn: the same stance, turned
+            rows = row[None, :]
+            for column in _x_columns(joints):
+                rows[:, column] -= feet_x
+            place(rows, self.pose, joints)
         self.row = row
         self.feet_x, self.left_y, self.right_y = feet_x, left_y, right_y
 
@@ -350,6 +393,9 @@ class StepPlanner:
         #: The latest plan, replaced whole (never mutated) so another thread can read it.
         self.plan = Plan(self.current)
         self.target_speed = 0.0
+        #: Target yaw rate (rad/s, + turns left): the next step's path curvature is it over
+        #: the step's end speed, within the subject's turn limits (_curvature).
+        self.target_yaw_rate = 0.0
         self.step_count = 0
         self._time = start_time             # the latest time the planner was told of
         self._playhead = Playhead()         # sample()'s own, for use on one thread
@@ -472,6 +518,49 @@ class StepPlanner:
                                  f'speed: {speed!r} m/s is {edge}; clamped to {applied:.3f} '
                                  f'(allowed {self.min_speed:.3f}-{self.max_speed:.3f} m/s)')
         return CommandResult(speed, applied, ACCEPTED)
+
+    def command_yaw_rate(self, yaw_rate, now=None) -> CommandResult:
+        """
+        Set the target yaw rate (rad/s, + turns left; REP 103) and plan the next step for it.
+
+        Like a speed, it takes effect at the next step boundary. It is clamped to what a walk
+        at the target speed may turn at (yaw_rate_limit: the subject's tightest radius and
+        largest heading change per step), or, with no speed target, at the fastest speed; each
+        step's curvature is limited again when it is planned (_curvature). Standing, it waits
+        for a walk: turning in place is not modelled.
+        """
+        if isinstance(yaw_rate, bool) or not isinstance(yaw_rate, (int, float)):
+            return CommandResult(math.nan, self.target_yaw_rate, REJECTED,
+                                 f'yaw_rate: {yaw_rate!r} is not a number')
+        yaw_rate = float(yaw_rate)
+        if self.options.mode == ON_DEMAND and yaw_rate != 0.0:
+            return CommandResult(yaw_rate, 0.0, REJECTED,
+                                 f'yaw_rate: {yaw_rate!r} rad/s: mode is on_demand, steps on '
+                                 f'demand go straight (turning is for continuous walking)')
+        speed = self.target_speed if self.target_speed > 0.0 else self.max_speed
+        limit = self.yaw_rate_limit(speed)
+        allowed = f'allowed: -{limit:.3f} to {limit:.3f} rad/s at {speed:.3f} m/s'
+        if not math.isfinite(yaw_rate):
+            return CommandResult(yaw_rate, self.target_yaw_rate, REJECTED,
+                                 f'yaw_rate: {yaw_rate!r} rad/s is not finite; {allowed}')
+        applied = min(max(yaw_rate, -limit), limit)
+        previous, self.target_yaw_rate = self.target_yaw_rate, applied
+        when = self._time if now is None else now
+        self._time = max(self._time, when)
+        if applied != previous and self.target_speed > 0.0:
+            self._replan(when, self.options.handover_margin)
+        if applied != yaw_rate:
+            return CommandResult(yaw_rate, applied, CLAMPED,
+                                 f'yaw_rate: {yaw_rate!r} rad/s is beyond the turn limit '
+                                 f'(subject.min_turn_radius {self.subject.min_turn_radius} m, '
+                                 f'subject.max_heading_change_per_step '
+                                 f'{self.subject.max_heading_change_per_step} rad); clamped to '
+                                 f'{applied:.3f} ({allowed})')
+        if applied != 0.0 and self.target_speed == 0.0 and not self.walking:
+            return CommandResult(yaw_rate, applied, ACCEPTED,
+                                 'standing: the turn starts with the walk (no turning in '
+                                 'place)')
+        return CommandResult(yaw_rate, applied, ACCEPTED)
 
     # ---- steps on demand ---------------------------------------------------------------
     def trigger(self, length=0.0, now=None) -> TriggerResult:
@@ -724,17 +813,20 @@ class StepPlanner:
             other_y = current.right_y if side == LEFT else current.left_y
             # The first swing is the other foot's: its own clearance (per side).
             clearance = -side * self.subject.side_differences(self.options.symmetry)[2] / 2.0
-            start = StepStart(now, side, current.feet_x, support_y, other_y, clearance)
+            start = StepStart(now, side, current.feet_x, support_y, other_y,
+                              other_clearance=clearance)
             step = self._reachable(start, current.stance, 0.0, min(target, launch),
                                    self.feasible.low)
-            return PlannedStep(step, self.options.sample_rate, self.options.joints)
+            return PlannedStep(step, self.options.sample_rate, self.options.joints,
+                               current.pose)
         step = current.step
         start = step.next_start()
+        pose = current.end_pose
         if step.kind == 'stop':
             left_y, right_y = ((start.support_y, start.other_y) if start.support_side == LEFT
                                else (start.other_y, start.support_y))
             return Standing(self.subject, start.time, start.support_x, left_y, right_y,
-                            self.options.joints)
+                            self.options.joints, pose)
         v0 = step.after.speed
         before = step.after
         if target <= 0.0 and v0 <= launch + 1e-9:
@@ -745,7 +837,7 @@ class StepPlanner:
             # Below the minimum (after a start, or a raised limit) ramp up, never jump.
             v1 = max(v1, min(self.min_speed, v0 + change))
             step = self._reachable(start, before, v0, v1, v0)
-        return PlannedStep(step, self.options.sample_rate, self.options.joints)
+        return PlannedStep(step, self.options.sample_rate, self.options.joints, pose)
 
     def _reachable(self, start, before, v0, v1, fallback):
         """
@@ -761,7 +853,8 @@ class StepPlanner:
         speed = v1
         for _ in range(REACH_RETRIES + 1):
             step = self._step(start, before, self._gait(speed))
-            if step.steady or not self.options.gait.check_legs or not step_limits(step):
+            if (step.steady or _steady_unrolled(step) or not self.options.gait.check_legs
+                    or not step_limits(step)):
                 return step             # a steady gait's legs were checked by feasibility
             speed = v0 + (speed - v0) / 2.0
             if (speed - fallback) * (v1 - fallback) <= 0.0:
@@ -779,17 +872,48 @@ class StepPlanner:
         Per side (docs/model.md, section 8): the step landing side s is (1 + s a/2) times the
         symmetric one; the support foot's toe-off gives its side's stance share; the support
         foot lifts with its side's clearance; the landing foot strikes with its side's pitch.
+        Turning: the path's curvature at the step's start (the step before's end) and end.
         """
         length, stance, clearance, pitch = self.subject.side_differences(self.options.symmetry)
-        if not (length or stance or clearance or pitch):
+        sides = {}
+        if length or stance or clearance or pitch:
+            support = start.support_side
+            walking = before if after.standing else after
+            shift = (_toe_off_shift(self.subject, walking, support, length, stance)
+                     if length or stance else 0.0)
+            sides = {'duration_scale': 1.0 - support * length / 2.0, 'toe_off_shift': shift,
+                     'lifting_clearance': support * clearance / 2.0,
+                     'heel_strike_offset': -support * pitch / 2.0}
+        k0 = start.curvature
+        k1 = self._curvature(start, before, after, sides.get('duration_scale', 1.0))
+        if not sides and k0 == 0.0 and k1 == 0.0:
             return STRAIGHT
-        support = start.support_side
-        walking = before if after.standing else after
-        shift = (_toe_off_shift(self.subject, walking, support, length, stance)
-                 if length or stance else 0.0)
-        return StepShape(duration_scale=1.0 - support * length / 2.0, toe_off_shift=shift,
-                         lifting_clearance=support * clearance / 2.0,
-                         heel_strike_offset=-support * pitch / 2.0)
+        return StepShape(curvature_start=k0, curvature_end=k1, **sides)
+
+    def _curvature(self, start, before, after, duration_scale=1.0):
+        """
+        Return the path curvature (1/m) a step ends with: the target yaw rate over its end speed.
+
+        Within the subject's turn limits: at most 1 / min_turn_radius, and a heading change
+        over the step, (k0 + k1) L / 2 for CoM travel L (its duration scale included), of at
+        most max_heading_change_per_step. A stop step ends straight (docs/model.md, section 8).
+        """
+        if after.standing or self.target_yaw_rate == 0.0:
+            return 0.0
+        subject = self.subject
+        tightest = 1.0 / subject.min_turn_radius
+        travel = duration_scale * (before.speed + after.speed) / (before.frequency +
+                                                                  after.frequency)
+        turn = 2.0 * subject.max_heading_change_per_step / travel
+        k0 = start.curvature
+        wanted = self.target_yaw_rate / after.speed
+        return min(max(wanted, -tightest, -turn - k0), tightest, turn - k0)
+
+    def yaw_rate_limit(self, speed):
+        """Return the largest yaw rate (rad/s) a steady walk at `speed` may turn at."""
+        gait = self._gait(speed)
+        return min(speed / self.subject.min_turn_radius,
+                   self.subject.max_heading_change_per_step * gait.frequency)
 
     def _gait(self, speed):
         return GaitEnd.walking(gait_parameters(self.subject, speed, self.options.gait))

@@ -192,6 +192,15 @@ SUBJECT_KEYS = (
     SubjectKey('swing_clearance', 0.013,
                'toe (metatarsus) clearance at mid-swing, its lowest in swing', 'm', POSITIVE,
                0.2),
+    # Turning (docs/model.md, section 8): Orendurff et al. 2006 (Gait & Posture 23:106) had
+    # adults walk a circle of 1 m radius at a comfortable pace, the tightest curve here; 25 deg
+    # per step is a design value (no single published per-step figure was found): on that 1 m
+    # circle a 0.5 m step turns about 29 deg, so the two limits bind at about the same turn.
+    SubjectKey('max_heading_change_per_step', 0.436332,
+               'largest change of the walking heading in one step', 'rad', 0.01, 1.0,
+               optional=True),
+    SubjectKey('min_turn_radius', 1.0, 'tightest radius of the walking path', 'm', 0.3, 100.0,
+               optional=True),
     # Legs (docs/model.md, section 6): Winter 2009, Table 4.1 (after Drillis & Contini 1966):
     # 0.245 h and 0.246 h.
     SubjectKey('thigh_length_ratio', 0.245, 'thigh (hip to knee joint) over h', '', POSITIVE,
@@ -353,7 +362,7 @@ class SubjectParameters:
 
     @classmethod
     def from_mapping(cls, values: dict, where: str = 'subject') -> 'SubjectParameters':
-        """Build from a mapping: every key but the optional per-side ones is required."""
+        """Build from a mapping: every key but the optional (per side, turning) is required."""
         if not isinstance(values, dict):
             raise SubjectError(
                 f'{where}: expected a mapping of subject parameters, got '
@@ -369,8 +378,8 @@ class SubjectParameters:
         if missing:
             raise SubjectError(
                 f'{where}.{missing[0]}: missing; a subject file must set every one of: '
-                f'{", ".join(n for n in allowed if n not in SIDE_KEYS)} (the per-side keys '
-                f'may be left out: symmetric)')
+                f'{", ".join(n for n in allowed if not SUBJECT_KEY_BY_NAME[n].optional)} (the '
+                f'per-side keys may be left out: symmetric; the turn limits: their defaults)')
         try:
             return cls(**{**{name: SUBJECT_KEY_BY_NAME[name].default for name in allowed},
                           **values})
