@@ -83,10 +83,13 @@ def ankle_positions(geometry, x, y, z, pitch):
 PELVIS_ROTATION_RATE = math.radians(5.5) / 1.3
 PELVIS_ROTATION_PEAK = 0.175
 #: The pelvis solve's weights (docs/model.md, section 6): a loaded leg counts 1, a swinging
-#: leg SWING_WEIGHT (_solve_weight), the list's pull to its reference LIST_WEIGHT.
-SWING_WEIGHT = 0.02
-LANDING_SPAN = 30.0
-LIST_WEIGHT = 1.0
+#: leg SWING_WEIGHT (_solve_weight), rising back to 1 over the last LANDING_SPAN % of the cycle
+#: before heel strike, the list's pull to its reference LIST_WEIGHT. Fitted with the lead below
+#: and the foot-pitch shape (step.py) to the bundled gait-lab joint curves at 0.7, 1.3 and
+#: 1.6 m/s (schreiber2019; scripts/fit_joint_curves.py).
+SWING_WEIGHT = 0.26
+LANDING_SPAN = 29.2
+LIST_WEIGHT = 0.3
 #: Least knee flexion (rad) the solve leaves a leg: it never asks for a locked knee; and the
 #: softness (m) of the smooth minimum that keeps a hip within that reach.
 KNEE_MIN_SOLVED = math.radians(3.0)
@@ -97,8 +100,14 @@ STEP_RATE = 50.0
 STANDING_KNEE = math.radians(5.0)
 #: How far (over body height) the solved hips may move against the CoM from hip_drop.
 PELVIS_SLACK_RATIO = 0.035
-#: The pull of the pelvis's lead over the CoM (along x) to 0, per m^2.
-LEAD_WEIGHT = 0.3
+#: The pull of the pelvis's lead over the CoM (along x) to its target, per m^2.
+LEAD_WEIGHT = 0.21
+#: The lead's target: where the CoM will be LEAD_TIME (s) later, in single support; in double
+#: support LEAD_DOUBLE_SUPPORT of that. The gait lab's hips pass over the stance ankle earlier
+#: in the cycle than the saddle model's CoM does (its thighs and shanks lean less forward in
+#: early stance); fitted as the weights above (scripts/fit_joint_curves.py).
+LEAD_TIME = 0.022
+LEAD_DOUBLE_SUPPORT = 0.92
 
 
 def pelvis_rotation(values):
@@ -225,9 +234,9 @@ def pelvis_pose(subject, values, events, geometry=None):
 
     Solved per sample (docs/model.md, section 6): the hip heights and the pelvis's lead over
     the CoM that bring each leg's knee nearest the reference gait's (weighted by
-    _solve_weight), the list nearest its reference (LIST_WEIGHT) and the lead nearest 0
-    (LEAD_WEIGHT), linearised and solved twice; a hip beyond its leg's reach stays at the
-    reach. Tilt follows its reference, rotation the law above. `events`: the steps'
+    _solve_weight), the list nearest its reference (LIST_WEIGHT) and the lead nearest its
+    target (LEAD_WEIGHT, LEAD_TIME), linearised and solved twice; a hip beyond its leg's reach
+    stays at the reach. Tilt follows its reference, rotation the law above. `events`: the steps'
     (heel-strike phase, toe-off phase, walking share), scalars or one per row (step_events);
     the walking share blends the targets from standing (0: both knees STANDING_KNEE, equal
     weights, level) to the gait's (1), so the pelvis is solved the same way standing too.
@@ -252,6 +261,11 @@ def pelvis_pose(subject, values, events, geometry=None):
     shortest = _leg_length(geometry, KNEE_MIN_SOLVED)
     d = 2.0 * geometry.hip_half_width * np.sin(list_reference) * np.cos(tilt)
     lead = np.zeros(len(values))
+    # Single support: one leg's weight is always 1, so 1 - c_L c_R is the other's unloading
+    # (0 in double support, 1 in mid-swing), smooth as the weights are.
+    single = (1.0 - weights[0] * weights[1]) / (1.0 - SWING_WEIGHT)
+    lead_target = walking * LEAD_TIME * vx * (
+        LEAD_DOUBLE_SUPPORT + (1.0 - LEAD_DOUBLE_SUPPORT) * single)
 
     def heights(lead, length):
         """Hip height that gives each leg `length`, and its rate per unit of lead."""
@@ -265,7 +279,7 @@ def pelvis_pose(subject, values, events, geometry=None):
     for _ in range(2):
         (n_l, g_l), (n_r, g_r) = heights(lead, lengths)
         # Normal equations of c_L (z_L - n_L - g_L e)^2 + c_R (z_R - n_R - g_R e)^2
-        # + LIST_WEIGHT (z_L - z_R - d)^2 + LEAD_WEIGHT (lead + e)^2 in (z_L, z_R, e).
+        # + LIST_WEIGHT (z_L - z_R - d)^2 + LEAD_WEIGHT (lead + e - target)^2 in (z_L, z_R, e).
         c_l, c_r, lam = weights[0], weights[1], LIST_WEIGHT
         # Eliminate the hips (a 2x2 solve in closed form), then solve for the lead's step.
         det = c_l * c_r + lam * (c_l + c_r)
@@ -275,7 +289,8 @@ def pelvis_pose(subject, values, events, geometry=None):
         z_r0 = (lam * b_l + (c_l + lam) * b_r) / det
         w_l = ((c_r + lam) * k_l + lam * k_r) / det
         w_r = (lam * k_l + (c_l + lam) * k_r) / det
-        step = ((-k_l * n_l - k_r * n_r - LEAD_WEIGHT * lead + k_l * z_l0 + k_r * z_r0)
+        step = ((-k_l * n_l - k_r * n_r - LEAD_WEIGHT * (lead - lead_target)
+                 + k_l * z_l0 + k_r * z_r0)
                 / (k_l * g_l + k_r * g_r + LEAD_WEIGHT - k_l * w_l - k_r * w_r))
         z_l, z_r = z_l0 + w_l * step, z_r0 + w_r * step
         lead = lead + step

@@ -31,16 +31,24 @@ CHANNELS = ('com_x', 'com_y', 'com_z', 'com_vx', 'com_vy', 'com_vz',
 # path"): shape constants measured from the foot marker curves of the bundled gait-lab trials
 # (saddle_planner/norms, source schreiber2019; scripts/gait_lab_norms.py prints them).
 #: Share of the support window (step start to toe-off) before the heel leaves the ground.
-HEEL_OFF = 0.3
+HEEL_OFF = 0.1
 #: Pitch rate at toe-off, in toe-off pitches per support window.
-PUSH_OFF_RATE = 2.0
+PUSH_OFF_RATE = 2.03
 #: Pitch when the feet pass (mid-swing), as a share of the toe-off pitch.
-MID_SWING_PITCH = 0.40
+MID_SWING_PITCH = 0.35
 #: Pitch rate when the feet pass, in (toe-off + heel-strike pitch) per swing time (downward).
-MID_SWING_PITCH_RATE = 2.2
+MID_SWING_PITCH_RATE = 1.9
 #: Share of a stride from heel strike to foot flat, at least (the bundled gait-lab pitch
 #: curves are within 2 deg of flat at 12 %, comfortable and fast alike).
-FOOT_FLAT = 0.12
+FOOT_FLAT = 0.118
+#: The landing foot turns toe-up sooner than the Hermite piece alone would (toe_up_pull): the
+#: bundled gait-lab pitch curves are 14-22 deg toe-up at 88-92 % of the cycle, where that piece
+#: gives 5-13. People even pass the heel-strike pitch (by 14 % comfortable, 29 % fast, at
+#: 94-96 %) and rotate back; the planner does not, because its heel-strike pitch is also the
+#: most toe-up one (subject.heel_strike_angle_*, and `gait fit` reads it so). Fitted, like the
+#: constants above, to the gait-lab joint curves (scripts/fit_joint_curves.py).
+LANDING_TOE_UP = 0.73
+LANDING_TOE_UP_POWER = 2.1
 #: Share of the first swing half at which the heel-height target is checked (9 points).
 _HEEL_CHECK = np.linspace(0.1, 0.5, 9)
 
@@ -85,6 +93,18 @@ def heel_rise(s):
     late = np.maximum(s - HEEL_OFF, 0.0) / (1.0 - HEEL_OFF)
     slope = PUSH_OFF_RATE * (1.0 - HEEL_OFF)
     return late * late * ((3.0 - slope) + (slope - 2.0) * late)
+
+
+def toe_up_pull(s):
+    """
+    Return the share by which the landing foot's pitch is pulled to its heel-strike pitch.
+
+    LANDING_TOE_UP s^LANDING_TOE_UP_POWER over the swing's second half (s from the feet passing
+    to heel strike): zero with zero rate at s = 0, and where it is LANDING_TOE_UP, at heel
+    strike, the pitch is already the heel-strike pitch at rest, so pitch and its rate stay
+    continuous and the foot is never more toe-up than it lands.
+    """
+    return LANDING_TOE_UP * s ** LANDING_TOE_UP_POWER
 
 
 def hermite(s, p0, m0, p1, m1):
@@ -446,6 +466,7 @@ class Step:
                                                  self._landing_swing)
             other[1, swing] = start.other_y + (self.landing_y - start.other_y) * smootherstep(s)
             pitch = hermite(s, *self._landing_pitch)
+            pitch = pitch + toe_up_pull(s) * (-self.heel_strike_angle - pitch)
             other[2, swing] = hermite(s, *self._landing_heel) - d * np.sin(pitch)
             other[3, swing] = pitch
         i_flat = np.searchsorted(tau, self.foot_flat_time)

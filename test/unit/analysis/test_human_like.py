@@ -11,7 +11,7 @@ from saddle_planner.analysis.human_likeness import compare, measure_gait
 from saddle_planner.model import (gait_feasibility, gait_parameters, SubjectError,
                                   SubjectParameters)
 from saddle_planner.model.profiles import run_profile
-from saddle_planner.model.step import CHANNELS, heel_rise, hermite, PUSH_OFF_RATE
+from saddle_planner.model.step import CHANNELS, HEEL_OFF, heel_rise, hermite, PUSH_OFF_RATE
 from saddle_planner.model.subject import PAPER_SUBJECT
 from saddle_planner.norms import load_norms, NormsError, parse_norms
 
@@ -25,11 +25,11 @@ MODEL_QUANTITIES = [key for key, q in NORMS.quantities.items() if q.set_by == 'm
 def test_heel_rise_is_flat_then_still_rising_at_toe_off():
     s = np.linspace(0.0, 1.0, 10001)
     r = heel_rise(s)
-    assert r[s <= 0.3].max() == 0.0 and r[-1] == pytest.approx(1.0)
+    assert r[s <= HEEL_OFF].max() == 0.0 and r[-1] == pytest.approx(1.0)
     slope = np.gradient(r, s)
     assert slope[-1] == pytest.approx(PUSH_OFF_RATE, rel=1e-3)
     assert np.all(np.diff(r) >= -1e-15)                 # the heel only rises
-    assert slope[np.searchsorted(s, 0.3)] == pytest.approx(0.0, abs=1e-3)
+    assert slope[np.searchsorted(s, HEEL_OFF)] == pytest.approx(0.0, abs=1e-3)
 
 
 def test_hermite_meets_values_and_slopes():
@@ -70,10 +70,8 @@ def test_stance_law_out_of_range_is_refused_and_no_double_support_is_infeasible(
 
 #: Model quantities the default subject misses, and why (docs/model.md, sections 5 and 6): the
 #: CoM is the paper's pendulum, which under human step lengths rises and falls more than
-#: people's (the pelvis, not the CoM, follows the legs); and at 1.6 m/s the foot pitches
-#: higher in early swing than people's, so the ankle plantarflexes past their band.
-KNOWN_MISSES = {'com_z_ptp': 'rigid pendulum', 'com_acc_shape': 'rigid pendulum',
-                'ankle_push_off_peak': 'early-swing foot pitch at 1.6 m/s'}
+#: people's (the pelvis, not the CoM, follows the legs).
+KNOWN_MISSES = {'com_z_ptp': 'rigid pendulum', 'com_acc_shape': 'rigid pendulum'}
 
 
 @pytest.mark.parametrize('quantity', [q for q in MODEL_QUANTITIES if q not in KNOWN_MISSES])
@@ -189,15 +187,25 @@ def test_the_knee_and_hip_have_every_human_feature(subject, speed):
 
 
 @pytest.mark.parametrize('speed', JOINT_SPEEDS)
+def test_the_ankle_has_every_human_feature(subject, speed):
+    gait = measure_gait(subject, speed)
+    x, ankle = gait.curves['ankle_curve']
+    stance = gait.scalars['stance_pct']
+    # Dorsiflexion in stance peaks below about 15 deg (people; the planner asked 19-20 deg while
+    # its heel stayed flat until 44 % of the cycle), then the ankle plantarflexes about toe-off.
+    assert 8.0 <= ankle[x <= stance].max() <= 15.0
+    assert gait.scalars['ankle_push_off_peak'] <= -4.0
+
+
+@pytest.mark.parametrize('speed', JOINT_SPEEDS)
 def test_the_knee_curve_lies_in_the_gait_lab_band(subject, speed):
     assert nearest_band_share(measure_gait(subject, speed), 'knee_curve') >= 80.0
 
 
 #: Curves still outside the gait-lab band over more than 20 % of the cycle (docs/model.md,
-#: section 6): the ankle at speed (dorsiflexion in late stance, plantarflexion in early
-#: swing), the hip at 0.7 m/s (against the comfortable group of 1.24 m/s) and at 1.6 m/s.
-CURVE_SHORTFALLS = [('ankle_curve', 1.3), ('ankle_curve', 1.6), ('hip_curve', 0.7),
-                    ('hip_curve', 1.6)]
+#: section 6): the hip at 1.6 m/s, whose thigh leans further forward than people's in early
+#: stance (6-30 % of the cycle).
+CURVE_SHORTFALLS = [('hip_curve', 1.6)]
 
 
 @pytest.mark.parametrize('key, speed', [(k, v) for k in ('hip_curve', 'ankle_curve')

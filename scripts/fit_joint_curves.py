@@ -1,0 +1,123 @@
+#!/usr/bin/env python3
+"""
+Fit the foot-pitch shape constants and the pelvis solve's weights to the gait-lab joint curves.
+
+Usage: scripts/fit_joint_curves.py [--iterations N] [--seed S]
+
+The constants of model/step.py (HEEL_OFF, PUSH_OFF_RATE, MID_SWING_PITCH, MID_SWING_PITCH_RATE,
+FOOT_FLAT, LANDING_TOE_UP, LANDING_TOE_UP_POWER) and of model/legs.py (LEAD_TIME,
+LEAD_DOUBLE_SUPPORT, LEAD_WEIGHT, SWING_WEIGHT, LANDING_SPAN, LIST_WEIGHT) were chosen with this
+search (docs/model.md, section 6, "Against people"): it measures the default subject at 0.7, 1.3 and 1.6 m/s the way `gait
+compare` does and scores each candidate by how far each joint's share of the cycle inside the
+band of the nearest bundled gait-lab group (saddle_planner/norms/gait_lab.yaml, Schreiber &
+Moissenet 2019) falls below 84 %, plus ten times each degree by which a joint feature leaves the
+range the tests assert (test/unit/analysis/test_human_like.py). The search is random, then local
+around the best so far, from the constants as they stand; it prints each improvement. This
+script is for maintainers: the package reads only the constants.
+"""
+
+import argparse
+import json
+import os
+import random
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..'))
+
+from saddle_planner.analysis.human_likeness import measure_gait  # noqa: E402
+from saddle_planner.model import legs, step, SubjectParameters  # noqa: E402
+from saddle_planner.norms import load_norms  # noqa: E402
+
+#: Each constant's module and search range (low, high, and 'log' for a log-uniform one).
+SPACE = {
+    'HEEL_OFF': (step, 0.0, 0.4), 'PUSH_OFF_RATE': (step, 1.0, 2.5),
+    'MID_SWING_PITCH': (step, 0.15, 0.45), 'MID_SWING_PITCH_RATE': (step, 0.5, 3.5),
+    'FOOT_FLAT': (step, 0.08, 0.16), 'LANDING_TOE_UP': (step, 0.0, 1.0),
+    'LANDING_TOE_UP_POWER': (step, 1.5, 6.0),
+    'LEAD_TIME': (legs, 0.0, 0.05), 'LEAD_DOUBLE_SUPPORT': (legs, 0.0, 1.0),
+    'LEAD_WEIGHT': (legs, 0.01, 10.0, 'log'), 'SWING_WEIGHT': (legs, 0.005, 0.5, 'log'),
+    'LANDING_SPAN': (legs, 20.0, 40.0), 'LIST_WEIGHT': (legs, 0.3, 3.0, 'log'),
+}
+SPEEDS = (0.7, 1.3, 1.6)
+JOINT_CURVES = ('knee_curve', 'hip_curve', 'ankle_curve')
+TARGET_SHARE = 84.0
+
+
+def band_share(norms, measured, key):
+    """Share (%) of a planned curve inside the band of the gait-lab group nearest in speed."""
+    curve = norms.curves[key]
+    group = min(curve.groups, key=lambda g: abs(g.speed - measured.speed))
+    gx, _, low, high = curve.scaled(group, 1.71)
+    x, planned = measured.curves[key]
+    inside = (planned >= np.interp(x, gx, low)) & (planned <= np.interp(x, gx, high))
+    return float(np.mean(inside) * 100.0)
+
+
+def feature_misses(measured):
+    """Degrees by which each joint feature leaves the range the tests assert (summed)."""
+    x, knee = measured.curves['knee_curve']
+    _, hip = measured.curves['hip_curve']
+    stance = measured.scalars['stance_pct']
+    loading = knee[x <= 25.0].max()
+    extension = -10.5 if measured.speed >= 1.3 else -5.2
+    return sum(max(0.0, miss) for miss in (
+        knee[0] - 5.5, 10.5 - loading, loading - 19.5,
+        knee[(x >= 25.0) & (x <= 50.0)].min() - 10.5, 56.0 - knee[x >= stance].max(),
+        hip[(x >= 30.0) & (x <= 70.0)].min() - extension, 18.5 - hip.max(), hip.max() - 31.5,
+        -21.0 - measured.scalars['ankle_push_off_peak']))
+
+
+def score(norms, subject, constants):
+    """Set `constants` and return (score, the nine shares): lower is better."""
+    for name, value in constants.items():
+        setattr(SPACE[name][0], name, value)
+    total, shares = 0.0, []
+    for speed in SPEEDS:
+        measured = measure_gait(subject, speed)
+        for key in JOINT_CURVES:
+            share = band_share(norms, measured, key)
+            shares.append(round(share))
+            total += max(0.0, TARGET_SHARE - share)
+        total += 10.0 * feature_misses(measured)
+    return total, shares
+
+
+def candidate(rng, centre=None):
+    """Draw constants: uniformly in SPACE, or around `centre` (0.15 of each range, clipped)."""
+    out = {}
+    for name, (_, low, high, *log) in SPACE.items():
+        if centre is None:
+            u = rng.random()
+        else:
+            c = centre[name]
+            u0 = np.log(c / low) / np.log(high / low) if log else (c - low) / (high - low)
+            u = min(1.0, max(0.0, u0 + rng.gauss(0.0, 0.15)))
+        out[name] = float(low * (high / low) ** u) if log else low + (high - low) * u
+    return out
+
+
+def main(argv=None):
+    """Run the search and print each improvement as JSON."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--iterations', type=int, default=1000)
+    parser.add_argument('--seed', type=int, default=1)
+    args = parser.parse_args(argv)
+    norms, subject, rng = load_norms(), SubjectParameters(), random.Random(args.seed)
+    best = {name: getattr(module, name) for name, (module, *_) in SPACE.items()}
+    best_score, shares = score(norms, subject, best)
+    print(json.dumps({'score': round(best_score, 2), 'shares': shares, 'constants': best}))
+    for i in range(args.iterations):
+        trial = candidate(rng, None if rng.random() < 0.2 else best)
+        trial_score, shares = score(norms, subject, trial)
+        if trial_score < best_score:
+            best, best_score = trial, trial_score
+            print(json.dumps({'iteration': i, 'score': round(best_score, 2), 'shares': shares,
+                              'constants': {k: round(v, 4) for k, v in best.items()}}),
+                  flush=True)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
