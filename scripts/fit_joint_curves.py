@@ -7,13 +7,14 @@ Usage: scripts/fit_joint_curves.py [--iterations N] [--seed S]
 The constants of model/step.py (HEEL_OFF, PUSH_OFF_RATE, MID_SWING_PITCH, MID_SWING_PITCH_RATE,
 FOOT_FLAT, LANDING_TOE_UP, LANDING_TOE_UP_POWER) and of model/legs.py (LEAD_TIME,
 LEAD_DOUBLE_SUPPORT, LEAD_WEIGHT, SWING_WEIGHT, LANDING_SPAN, LIST_WEIGHT) were chosen with this
-search (docs/model.md, section 6, "Against people"): it measures the default subject at 0.7, 1.3 and 1.6 m/s the way `gait
-compare` does and scores each candidate by how far each joint's share of the cycle inside the
-band of the nearest bundled gait-lab group (saddle_planner/norms/gait_lab.yaml, Schreiber &
-Moissenet 2019) falls below 84 %, plus ten times each degree by which a joint feature leaves the
-range the tests assert (test/unit/analysis/test_human_like.py). The search is random, then local
-around the best so far, from the constants as they stand; it prints each improvement. This
-script is for maintainers: the package reads only the constants.
+search (docs/model.md, section 6, "Against people"): it measures the default subject at 0.7, 1.3
+and 1.6 m/s the way `gait compare` does and scores each candidate by how far each joint's share of
+the cycle inside the band of the nearest bundled gait-lab group
+(saddle_planner/norms/gait_lab.yaml, Schreiber & Moissenet 2019) falls below 84 %, plus ten times
+each degree by which a joint feature leaves the range the tests assert
+(test/unit/analysis/test_human_like.py). The search is random, then local around the best so far,
+from the constants as they stand; it prints each improvement. This script is for maintainers: the
+package reads only the constants.
 """
 
 import argparse
@@ -26,7 +27,8 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..'))
 
-from saddle_planner.analysis.human_likeness import measure_gait  # noqa: E402
+from saddle_planner.analysis.human_likeness import (  # noqa: E402
+    measure_gait, nearest_band_share)
 from saddle_planner.model import legs, step, SubjectParameters  # noqa: E402
 from saddle_planner.norms import load_norms  # noqa: E402
 
@@ -43,16 +45,6 @@ SPACE = {
 SPEEDS = (0.7, 1.3, 1.6)
 JOINT_CURVES = ('knee_curve', 'hip_curve', 'ankle_curve')
 TARGET_SHARE = 84.0
-
-
-def band_share(norms, measured, key):
-    """Share (%) of a planned curve inside the band of the gait-lab group nearest in speed."""
-    curve = norms.curves[key]
-    group = min(curve.groups, key=lambda g: abs(g.speed - measured.speed))
-    gx, _, low, high = curve.scaled(group, 1.71)
-    x, planned = measured.curves[key]
-    inside = (planned >= np.interp(x, gx, low)) & (planned <= np.interp(x, gx, high))
-    return float(np.mean(inside) * 100.0)
 
 
 def feature_misses(measured):
@@ -77,7 +69,7 @@ def score(norms, subject, constants):
     for speed in SPEEDS:
         measured = measure_gait(subject, speed)
         for key in JOINT_CURVES:
-            share = band_share(norms, measured, key)
+            share = nearest_band_share(norms, measured, key)
             shares.append(round(share))
             total += max(0.0, TARGET_SHARE - share)
         total += 10.0 * feature_misses(measured)

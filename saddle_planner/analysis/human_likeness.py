@@ -177,6 +177,16 @@ def _rows(subject, norms, measured):
     return rows
 
 
+def nearest_band_share(norms, measured, key, body_height=1.71):
+    """Share (%) of a planned curve inside the band of the gait-lab group nearest in speed."""
+    curve = norms.curves[key]
+    group = min(curve.groups, key=lambda g: abs(g.speed - measured.speed))
+    gx, _, low, high = curve.scaled(group, body_height)
+    x, planned = measured.curves[key]
+    inside = (planned >= np.interp(x, gx, low)) & (planned <= np.interp(x, gx, high))
+    return float(np.mean(inside) * 100.0)
+
+
 #: A gait-lab curve group is compared with planned gaits this close to its speed (m/s).
 CURVE_REACH = 0.25
 

@@ -7,7 +7,7 @@ from continuity import planned_steps, velocity_jump_ratio
 import numpy as np
 import pytest
 
-from saddle_planner.analysis.human_likeness import compare, measure_gait
+from saddle_planner.analysis.human_likeness import compare, measure_gait, nearest_band_share
 from saddle_planner.model import (gait_feasibility, gait_parameters, SubjectError,
                                   SubjectParameters)
 from saddle_planner.model.profiles import run_profile
@@ -160,16 +160,6 @@ def test_infeasible_speed_rows_say_no_gait():
 JOINT_SPEEDS = [0.7, 1.3, 1.6]
 
 
-def nearest_band_share(measured, key):
-    """Share (%) of the planned curve inside the band of the gait-lab group nearest in speed."""
-    curve = NORMS.curves[key]
-    group = min(curve.groups, key=lambda g: abs(g.speed - measured.speed))
-    gx, _, low, high = curve.scaled(group, 1.71)
-    x, planned = measured.curves[key]
-    inside = (planned >= np.interp(x, gx, low)) & (planned <= np.interp(x, gx, high))
-    return float(np.mean(inside) * 100.0)
-
-
 @pytest.mark.parametrize('speed', JOINT_SPEEDS)
 def test_the_knee_and_hip_have_every_human_feature(subject, speed):
     gait = measure_gait(subject, speed)
@@ -199,7 +189,7 @@ def test_the_ankle_has_every_human_feature(subject, speed):
 
 @pytest.mark.parametrize('speed', JOINT_SPEEDS)
 def test_the_knee_curve_lies_in_the_gait_lab_band(subject, speed):
-    assert nearest_band_share(measure_gait(subject, speed), 'knee_curve') >= 80.0
+    assert nearest_band_share(NORMS, measure_gait(subject, speed), 'knee_curve') >= 80.0
 
 
 #: Curves still outside the gait-lab band over more than 20 % of the cycle (docs/model.md,
@@ -211,7 +201,7 @@ CURVE_SHORTFALLS = [('hip_curve', 1.6)]
 @pytest.mark.parametrize('key, speed', [(k, v) for k in ('hip_curve', 'ankle_curve')
                                         for v in JOINT_SPEEDS])
 def test_the_hip_and_ankle_curves_against_the_gait_lab_band(subject, key, speed):
-    share = nearest_band_share(measure_gait(subject, speed), key)
+    share = nearest_band_share(NORMS, measure_gait(subject, speed), key)
     if (key, speed) in CURVE_SHORTFALLS:
         assert share < 80.0, 'a shortfall is fixed: move it out of CURVE_SHORTFALLS and the docs'
     else:
