@@ -28,8 +28,10 @@ CHANNELS = ('com_x', 'com_y', 'com_z', 'com_vx', 'com_vy', 'com_vz',
             'right_x', 'right_y', 'right_z', 'right_pitch', 'speed', 'cycle')
 
 # Foot pitch and swing path where the paper is silent (docs/model.md, "Foot pitch" and "Swing
-# path"): shape constants measured from the foot marker curves of the bundled gait-lab trials
-# (saddle_planner/norms, source schreiber2019; scripts/gait_lab_norms.py prints them).
+# path"): shape constants fitted to the bundled gait-lab joint curves (saddle_planner/norms,
+# source schreiber2019; scripts/fit_joint_curves.py, docs/model.md section 6) within the ranges
+# the same trials' foot marker curves show (section 5: pitch where the feet pass 0.28-0.49 of
+# the toe-off pitch, its rate 290-480 deg/s).
 #: Share of the support window (step start to toe-off) before the heel leaves the ground.
 HEEL_OFF = 0.1
 #: Pitch rate at toe-off, in toe-off pitches per support window.
@@ -39,11 +41,11 @@ MID_SWING_PITCH = 0.35
 #: Pitch rate when the feet pass, in (toe-off + heel-strike pitch) per swing time (downward).
 MID_SWING_PITCH_RATE = 1.9
 #: Share of a stride from heel strike to foot flat, at least (the bundled gait-lab pitch
-#: curves are within 2 deg of flat at 12 %, comfortable and fast alike).
+#: curves are within 2 deg of flat at 12 %, comfortable and fast alike; 0.118 fitted).
 FOOT_FLAT = 0.118
 #: The landing foot turns toe-up sooner than the Hermite piece alone would (toe_up_pull): the
-#: bundled gait-lab pitch curves are 14-22 deg toe-up at 88-92 % of the cycle, where that piece
-#: gives 5-13. People even pass the heel-strike pitch (by 14 % comfortable, 29 % fast, at
+#: bundled gait-lab pitch curves are 6-23 deg toe-up at 88-92 % of the cycle, where that piece
+#: gives 5-14 (1.3 and 1.6 m/s). People even pass the heel-strike pitch (by 14 % comfortable, 29 % fast, at
 #: 94-96 %) and rotate back; the planner does not, because its heel-strike pitch is also the
 #: most toe-up one (subject.heel_strike_angle_*, and `gait fit` reads it so). Fitted, like the
 #: constants above, to the gait-lab joint curves (scripts/fit_joint_curves.py).
