@@ -45,10 +45,10 @@ MID_SWING_PITCH_RATE = 1.9
 FOOT_FLAT = 0.118
 #: The landing foot turns toe-up sooner than the Hermite piece alone would (toe_up_pull): the
 #: bundled gait-lab pitch curves are 6-23 deg toe-up at 88-92 % of the cycle, where that piece
-#: gives 5-14 (1.3 and 1.6 m/s). People even pass the heel-strike pitch (by 14 % comfortable, 29 % fast, at
-#: 94-96 %) and rotate back; the planner does not, because its heel-strike pitch is also the
-#: most toe-up one (subject.heel_strike_angle_*, and `gait fit` reads it so). Fitted, like the
-#: constants above, to the gait-lab joint curves (scripts/fit_joint_curves.py).
+#: gives 5-14 (1.3 and 1.6 m/s). People even pass the heel-strike pitch (by 14 % comfortable,
+#: 29 % fast, at 94-96 %) and rotate back; the planner does not, because its heel-strike pitch
+#: is also the most toe-up one (subject.heel_strike_angle_*, and `gait fit` reads it so).
+#: Fitted, like the constants above, to the gait-lab joint curves (scripts/fit_joint_curves.py).
 LANDING_TOE_UP = 0.73
 LANDING_TOE_UP_POWER = 2.1
 #: Share of the first swing half at which the heel-height target is checked (9 points).
