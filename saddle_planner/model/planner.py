@@ -13,6 +13,7 @@ planner (on another thread, or at once in `StepPlanner.sample`) plans the one af
 """
 
 from collections import OrderedDict
+import copy
 from dataclasses import dataclass, field, replace
 import functools
 import math
@@ -619,6 +620,26 @@ class StepPlanner:
         if not isinstance(self.upcoming, PlannedStep):   # a planned step keeps its time
             self._replan(when, self.options.handover_margin)
         return TriggerResult(requested, taken, status, reason)
+
+    def warm_trigger(self, length=0.0):
+        """
+        Plan, and cache, the step a trigger of `length` from rest would take; change nothing.
+
+        The node calls it before it reads the trigger's time, so that the trigger itself finds
+        the step's grid cached and publishes its plan well inside the hand-over margin: a plan
+        that appeared after its step's start would be entered part-way, which `gait replan`
+        (planning at once) could not reproduce.
+        """
+        demand = self.on_demand
+        if (self.options.mode != ON_DEMAND or demand is None or self._stopping
+                or self._requests or isinstance(self.current, PlannedStep)
+                or isinstance(self.upcoming, PlannedStep)):
+            return
+        wanted = length if isinstance(length, float) and math.isfinite(length) and \
+            length > 0.0 else demand.length
+        shadow = copy.copy(self)
+        shadow._requests = [min(wanted, demand.longest)]
+        shadow._on_demand_after(self.current, self._time + self.options.handover_margin)
 
     def _command_on_demand(self, speed, now):
         """Take a speed command in on-demand mode: 0 closes the feet, any other is refused."""

@@ -24,26 +24,25 @@ import threading
 
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
-from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
 from . import housekeeping, parameter_routing, realtime, status
 from .activation import Activation
-from .command_gate import FLOODED
 from .commands import Commands, SPEED, YAW_RATE
 from .descriptors import declare_all
 from .entities import Entities
 from .lifecycle import guard_change_state, said_if_raised
 from .parameter_routing import SPEED_LIMITS
 from .plan_ahead import PlanAhead
+from .run_time import RunTimeChanges
 from .stream import SetpointStream
 from .throttle import WarningThrottle
 from .ticker import Ticker
-from .triggers import refusal, Triggers
+from .triggers import take_step, Triggers
 from .. import session
 from ..bag.topics import BagError
 from ..model import StepPlanner
-from ..model.planner import ON_DEMAND, Playhead, REJECTED
+from ..model.planner import ON_DEMAND, Playhead
 from ..session import NODE_NAME
 from ..settings import settings_from, SPECS
 
@@ -293,27 +292,16 @@ class PlannerNode(LifecycleNode):
         try:
             now_ns = self._now_ns()
             channel.publish_and_log(msg, now_ns)            # logged as received, bad ones too
-            run = self._run
-            if (run is not None and self.settings.planner.mode == ON_DEMAND
-                    and run.gate.admit(now_ns) == FLOODED):  # on demand: no timeout to arm
-                self._warn_throttled('flood', f'{channel.name}: more than '
-                                              f'{run.gate.max_rate:g} requests/s; dropping')
-                return
-            self._step(msg.data, channel.name)
+            self._step(msg.data, channel.name, now_ns, gated=True)
         except Exception as error:
             self._warn_throttled('receive', f'{channel.name}: step request not handled: '
                                             f'{error!r}')
 
-    def _step(self, length, source):
-        """Trigger one step on demand from `source`; return (taken, the reason or what)."""
-        if self.planner is None or self._ticker is None or self._triggers is None:
-            reason = 'not active: steps are taken only while the node is active'
-            log = self._entities and self._entities.get(session.STEP_TRIGGER)
-            if log is not None:
-                log.publish_and_log(refusal(source, reason), self._now_ns())
-            return False, reason
-        result = self._triggers.trigger(length, source)
-        return result.status != REJECTED, result.reason or f'step of {result.length:.3f} m'
+    def _step(self, length, source, now_ns=None, gated=False):
+        active = self.planner is not None and self._ticker is not None
+        return take_step(self._triggers if active else None,
+                         self._entities and self._entities.get(session.STEP_TRIGGER), length,
+                         source, now_ns or self._now_ns(), gated)
 
     def _on_step(self, request, response):
         response.success, response.message = self._step(0.0, '~/step')
@@ -321,6 +309,11 @@ class PlannerNode(LifecycleNode):
 
     def _now_ns(self):
         return self.get_clock().now().nanoseconds
+
+    def _plan_time_now(self):
+        """Return (the clock now in ns, the plan's time then: None before any activation)."""
+        now_ns = self._now_ns()
+        return now_ns, self._run.plan_time(now_ns) if self._run else None
 
     def _publish_trajectory(self):
         """Send (and log) the joints of the rest of this segment and all of the next."""
@@ -373,43 +366,17 @@ class PlannerNode(LifecycleNode):
               end='\r' if sys.stdout.isatty() else '\n', flush=True)
 
     # ---- parameters at run time ------------------------------------------------------
-    def _set_on_demand(self, changes):
-        """Apply on_demand.* changes to the planner; refuse a mode change while configured."""
-        mode = changes.get('mode', self.settings.planner.mode)
-        if mode != self.settings.planner.mode:
-            raise ValueError(f'mode: {mode!r}: the mode is read at configure; it changes only '
-                             f'while the node is unconfigured (deactivate and clean up first)')
-        speed = changes.get('on_demand_speed')
-        demand = (self.planner.on_demand_step(speed)      # outside the lock: about 0.1 s
-                  if speed is not None and mode == ON_DEMAND else None)
-        with self._plan_lock:
-            self.planner.set_on_demand(speed, changes.get('on_demand_queue'), demand)
-
-    def _set_symmetry(self, value):
-        """Give the planner a new symmetry (next step planned) and log it for `gait replan`."""
-        with self._plan_lock:
-            before = self.planner.plan
-            now_ns = self._now_ns()
-            self.planner.set_symmetry(value, self._run.plan_time(now_ns) if self._run else None)
-            self._entities[session.APPLIED_SYMMETRY].publish_and_log(Float64(data=value), now_ns)
-        if self.planner.plan is not before:
-            self._publish_trajectory()
-
     def _on_set_parameters(self, parameters):
         try:
             routed = parameter_routing.route((p.name, p.value) for p in parameters)
-            if routed.on_demand and self.planner is not None:
-                self._set_on_demand(routed.on_demand)
-            if routed.limits and self.planner is not None:
-                current = {name: self.get_parameter(name).value for name in SPEED_LIMITS}
-                with self._plan_lock:       # now: the plan's time, None before any activation
-                    notes = self.planner.set_limits(
-                        *parameter_routing.limit_arguments(current, routed.limits),
-                        now=self._run.plan_time(self._now_ns()) if self._run else None)
-                for note in notes:
+            if self.planner is not None:
+                changes = RunTimeChanges(self.planner, self._plan_lock, self._plan_time_now,
+                                         self._publish_trajectory)
+                changes.on_demand(routed.on_demand, self.settings.planner.mode)
+                for note in changes.limits(routed.limits, {
+                        name: self.get_parameter(name).value for name in SPEED_LIMITS}):
                     self.get_logger().warning(note)
-            if routed.symmetry is not None and self.planner is not None:
-                self._set_symmetry(routed.symmetry)
+                changes.symmetry(routed.symmetry, self._entities[session.APPLIED_SYMMETRY])
         except ValueError as error:
             return SetParametersResult(successful=False, reason=str(error))
         if self.settings is not None:

@@ -9,7 +9,8 @@ step is sent as the joint trajectory, and a refused trigger is warned about (thr
 
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 
-from ..model.planner import ACCEPTED, REJECTED
+from .command_gate import FLOODED
+from ..model.planner import ACCEPTED, ON_DEMAND, REJECTED
 from ..session import TRIGGER_LENGTH, TRIGGER_REQUESTED, TRIGGER_SPEED, TRIGGER_STATUS
 
 #: The log's level of each verdict: taken as asked OK, clamped or queued WARN, refused ERROR.
@@ -27,6 +28,28 @@ def trigger_status(result, source, speed):
                      KeyValue(key=TRIGGER_STATUS, value=result.status),
                      KeyValue(key=TRIGGER_SPEED, value=repr(speed))]
     return status
+
+
+def take_step(triggers, log, length, source, now_ns, gated=False):
+    """
+    Trigger one step from `source` through `triggers`; return (taken, the reason or the step).
+
+    `triggers` is None while the node is not active: the refusal is logged on `log` (the
+    step-trigger Channel, None unconfigured). `gated`: a topic's request, which passes the
+    command gate first in on-demand mode (in continuous mode it would arm the timeout).
+    """
+    if triggers is None:
+        reason = 'not active: steps are taken only while the node is active'
+        if log is not None:
+            log.publish_and_log(refusal(source, reason), now_ns)
+        return False, reason
+    if gated and triggers.planner.options.mode == ON_DEMAND:
+        gate = triggers.run.gate
+        if gate.admit(now_ns) == FLOODED:
+            triggers.warn('flood', f'{source}: more than {gate.max_rate:g} requests/s; dropping')
+            return False, 'dropped: too many requests'
+    result = triggers.trigger(length, source)
+    return result.status != REJECTED, result.reason or f'step of {result.length:.3f} m'
 
 
 def refusal(source, reason):
@@ -53,6 +76,7 @@ class Triggers:
         planner = self.planner
         with self.lock:
             before = planner.plan
+            planner.warm_trigger(length)            # the slow part, before the time is read
             now_ns = self.clock_ns()
             result = planner.trigger(length, self.run.plan_time(now_ns))
             self.log.publish_and_log(trigger_status(

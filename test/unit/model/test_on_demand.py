@@ -216,3 +216,26 @@ def test_the_planner_rows_continue_exactly_across_trigger_rest_and_stop(planners
                                                     'PlannedStep', 'Resting', 'PlannedStep',
                                                     'Standing']
     assert np.abs(rows[:, COM_Y]).max() < planner.on_demand.width / 2.0
+
+
+@pytest.mark.parametrize('length', [0.0, 0.3])
+def test_a_warmed_trigger_plans_from_the_cache_and_warming_changes_nothing(planners, length):
+    """The node warms a trigger before reading its time: the trigger then builds no grid."""
+    planner = planners()
+    for start in (0.0, 3.0):                    # from standing, then from a rest, feet apart
+        PlannedStep._grids.clear()
+        before, requests = planner.plan, list(planner._requests)
+        planner.warm_trigger(length)
+        assert planner.plan is before and planner._requests == requests
+        warmed = dict(PlannedStep._grids)
+        assert len(warmed) == 1
+        assert planner.trigger(length, start).status == ACCEPTED
+        assert dict(PlannedStep._grids) == warmed     # a cache hit: nothing new was gridded
+        for t in np.arange(start, start + 2.9, 0.01):
+            planner.sample(float(t))
+    busy = planners()
+    busy.trigger(0.0, 0.0)
+    busy.sample(0.2)
+    PlannedStep._grids.clear()
+    busy.warm_trigger(length)                   # a step under way: nothing to warm
+    assert not PlannedStep._grids
