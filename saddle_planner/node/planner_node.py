@@ -376,7 +376,8 @@ class PlannerNode(LifecycleNode):
                 for note in changes.limits(routed.limits, {
                         name: self.get_parameter(name).value for name in SPEED_LIMITS}):
                     self.get_logger().warning(note)
-                changes.symmetry(routed.symmetry, self._entities[session.APPLIED_SYMMETRY])
+                if routed.symmetry is not None:
+                    changes.symmetry(routed.symmetry, self._entities[session.APPLIED_SYMMETRY])
         except ValueError as error:
             return SetParametersResult(successful=False, reason=str(error))
         if self.settings is not None:

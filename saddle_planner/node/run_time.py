@@ -47,8 +47,6 @@ class RunTimeChanges:
 
     def symmetry(self, value, log):
         """Give the planner the new value, for its next step; log it on `log` for replan."""
-        if value is None:
-            return
         planner = self.planner
         with self.lock:
             before = planner.plan
