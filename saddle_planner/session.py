@@ -78,6 +78,9 @@ APPLIED_COMMAND = TopicSpec('~/applied_command', 'std_msgs/msg/Float64', 'log', 
 APPLIED_SYMMETRY = TopicSpec('~/applied_symmetry', 'std_msgs/msg/Float64', 'log', COMMAND_QOS,
                              'each symmetry the planner took (run-time parameter `symmetry`), '
                              'when it took it')
+APPLIED_MODE = TopicSpec('~/applied_mode', 'std_msgs/msg/String', 'log', COMMAND_QOS,
+                         'each mode the planner took (run-time parameter `mode`), when it took '
+                         'it')
 APPLIED_YAW_RATE = TopicSpec('~/applied_yaw_rate', 'std_msgs/msg/Float64', 'log', COMMAND_QOS,
                              'each yaw rate the planner took, when it took it')
 ACTIVATION = TopicSpec('~/activation', 'builtin_interfaces/msg/Time', 'log', LATCHED_QOS,
@@ -115,8 +118,8 @@ JOINT_TOPICS = (JOINT_SETPOINTS, PELVIS_SETPOINT, JOINT_TRAJECTORY)
 #: Poses published every tick that take QoS overrides: the setpoints, and the pelvis with joints.
 OVERRIDABLE = SETPOINTS + (PELVIS_SETPOINT,)
 TOPICS = SETPOINTS + (GAIT_PHASE, GAIT_CYCLE, PLANNED_PATH, GAIT_MARKERS, DIAGNOSTICS) + \
-    COMMANDS + (APPLIED_COMMAND, APPLIED_YAW_RATE, APPLIED_SYMMETRY, ACTIVATION, STEP_REQUEST,
-                STEP_TRIGGER) + JOINT_TOPICS
+    COMMANDS + (APPLIED_COMMAND, APPLIED_YAW_RATE, APPLIED_SYMMETRY, APPLIED_MODE, ACTIVATION,
+                STEP_REQUEST, STEP_TRIGGER) + JOINT_TOPICS
 LOGGED = tuple(topic for topic in TOPICS if topic.logged)
 
 

@@ -80,8 +80,8 @@ SPECS = [subject_spec(key) for key in SUBJECT_KEYS] + [
          'counted (Hz)', False, 1.0, 10000.0),
     Spec('mode', CONTINUOUS, 'continuous: speed commands walk; on_demand: each ~/step call or '
          'step_request takes one step and the gait rests in double support, speed commands are '
-         'refused (README "Steps on demand"); read at configure: a change is refused while '
-         'the node is configured', False, choices=MODES),
+         'refused (README "Steps on demand"); changes at run time only while standing with '
+         'the feet together (refused walking)', False, choices=MODES),
     Spec('on_demand.speed', PlannerOptions.on_demand_speed, 'mode on_demand: the speed whose '
          "step a trigger takes (its length, the subject's step there, and its timing, two "
          "steps of that gait; m/s); must lie in the subject's feasible range; the next "

@@ -32,7 +32,7 @@ COLUMNS = {session.COM_SETPOINT.last_name: (COM_X, (None, COM_YAW)),
            session.PELVIS_SETPOINT.last_name: (PELVIS_CENTRE.start, PELVIS)}
 #: Each logged command topic and the planner's method that took it.
 TAKEN = {session.APPLIED_COMMAND: 'command', session.APPLIED_YAW_RATE: 'command_yaw_rate',
-         session.APPLIED_SYMMETRY: 'set_symmetry'}
+         session.APPLIED_SYMMETRY: 'set_symmetry', session.APPLIED_MODE: 'set_mode'}
 #: The pelvis's angles in a row with joints.
 PELVIS_COLUMNS = slice(JOINT_ANGLES.start + PELVIS_ANGLES.start,
                        JOINT_ANGLES.start + PELVIS_ANGLES.stop)

@@ -67,9 +67,9 @@ class RestStep:
         #: Length of the step: how far ahead of the support foot the swing foot lands (m).
         self.length = swing_to[0] - support[0]
         self.closes = self.length == 0.0
-        #: How far the CoM moves along the path: from rest midway between the feet to rest
-        #: midway between them again (PlannedStep.end_pose).
-        self.travel = (swing_to[0] - swing_from[0]) / 2.0
+        #: How far along the path the next step's support foot (the one landing here) is from
+        #: this step's (PlannedStep.end_pose: where the next step's path piece starts).
+        self.travel = self.length
         (x0, y0), (x1, y1) = self._rest(swing_from), self._rest(swing_to)
         self._com = ((x0, x1), (y0, y1), (
             rest_height(subject, abs(support[1] - swing_from[1]), abs(support[0] - swing_from[0])),

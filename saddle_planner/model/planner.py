@@ -307,11 +307,12 @@ class Resting:
 
     `row`: the step's last row (its joint rates set to 0: every rate is 0 at rest), so the
     rest continues the step exactly; `front_side` (LEFT/RIGHT) the foot ahead at `front` (x, y),
-    the other at `rear`.
+    the other at `rear`; `pose` the path pose (x, y, heading) at the front foot.
     """
 
-    def __init__(self, time, row, front_side, front, rear, joints):
+    def __init__(self, time, row, front_side, front, rear, joints, pose):
         self.start_time, self.end_time = time, math.inf
+        self.pose = pose
         row = np.array(row, dtype=float)
         row[CYCLE] %= 1.0
         if joints:
@@ -621,6 +622,35 @@ class StepPlanner:
             self._replan(when, self.options.handover_margin)
         return TriggerResult(requested, taken, status, reason)
 
+    def set_mode(self, mode, now=None, demand=None):
+        """
+        Switch between CONTINUOUS walking and steps ON_DEMAND: only standing, feet together.
+
+        A walk, a step under way or planned, or a rest with the feet apart refuses the change
+        (ValueError naming it: stop first). Switching to ON_DEMAND takes `demand`
+        (on_demand_step, made outside a lock by the caller) or makes it; the yaw-rate target
+        goes back to 0 either way (steps on demand go straight). `now` is unused but kept
+        with the other run-time changes' signature, for `gait replan`.
+        """
+        if mode not in MODES:
+            raise ValueError(f'mode: {mode!r}; allowed: {", ".join(MODES)}')
+        if mode == self.options.mode:
+            return
+        if self.walking or self.target_speed > 0.0:
+            raise ValueError(f'mode: {mode!r}: the mode changes only while standing with the '
+                             f'feet together; now walking or resting with the feet apart: stop '
+                             f'first (~/stop or a speed 0), then change it')
+        if mode == ON_DEMAND:
+            speed = self.options.on_demand_speed
+            if demand is None or demand.speed != speed:
+                demand = (self.on_demand if self.on_demand is not None and
+                          self.on_demand.speed == speed else self.on_demand_step(speed))
+            self.on_demand = demand
+        self.options = replace(self.options, mode=mode)
+        self.target_yaw_rate = 0.0
+        self._requests.clear()
+        self._stopping = False
+
     def warm_trigger(self, length=0.0):
         """
         Plan, and cache, the step a trigger of `length` from rest would take; change nothing.
@@ -723,12 +753,16 @@ class StepPlanner:
             step, time = current.step, current.end_time
             front_side = -step.start.support_side
             front, rear = step.swing_to, step.support
+            pose = current.end_pose
             if step.closes:
                 feet = {front_side: front[1], -front_side: rear[1]}
-                return Standing(self.subject, time, front[0], feet[LEFT], feet[-LEFT], joints)
+                return Standing(self.subject, time, front[0], feet[LEFT], feet[-LEFT], joints,
+                                pose)
         elif isinstance(current, Resting):
             time, front_side, front, rear = now, current.front_side, current.front, current.rear
+            pose = current.pose
         else:
+            pose = current.pose
             self._stopping = False          # standing: nothing to close
             if not self._requests:
                 return None
@@ -741,11 +775,11 @@ class StepPlanner:
         elif self._requests:
             swing_to = (front[0] + self._requests[0], -front_side * self.on_demand.width / 2.0)
         elif isinstance(current, PlannedStep):
-            return Resting(time, current.values[-1], front_side, front, rear, joints)
+            return Resting(time, current.values[-1], front_side, front, rear, joints, pose)
         else:
             return None
         step = self._rest_step(self.on_demand, time, front_side, front, rear, swing_to)
-        return PlannedStep(step, self.options.sample_rate, joints)
+        return PlannedStep(step, self.options.sample_rate, joints, pose)
 
     def _clamp(self, speed):
         """Return the walking speed for a positive command: within the limits, or 0 (stand)."""

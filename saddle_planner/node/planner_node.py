@@ -369,15 +369,14 @@ class PlannerNode(LifecycleNode):
     def _on_set_parameters(self, parameters):
         try:
             routed = parameter_routing.route((p.name, p.value) for p in parameters)
-            if self.planner is not None:
+            if self.planner is not None and self._entities is not None:    # configured
                 changes = RunTimeChanges(self.planner, self._plan_lock, self._plan_time_now,
                                          self._publish_trajectory)
-                changes.on_demand(routed.on_demand, self.settings.planner.mode)
+                changes.on_demand(routed.on_demand, self._entities[session.APPLIED_MODE])
                 for note in changes.limits(routed.limits, {
                         name: self.get_parameter(name).value for name in SPEED_LIMITS}):
                     self.get_logger().warning(note)
-                if routed.symmetry is not None:
-                    changes.symmetry(routed.symmetry, self._entities[session.APPLIED_SYMMETRY])
+                changes.symmetry(routed.symmetry, self._entities[session.APPLIED_SYMMETRY])
         except ValueError as error:
             return SetParametersResult(successful=False, reason=str(error))
         if self.settings is not None:

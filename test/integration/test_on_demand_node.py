@@ -108,8 +108,8 @@ def test_steps_on_demand_over_dds(probe, tmp_path):
         assert front == pytest.approx(sum(taken), abs=1e-6)
         assert phase[-1][1].data == DOUBLE_SUPPORT
 
-        mode = set_parameter(probe, 'mode', 'continuous')    # read at configure only
-        assert not mode.successful and 'read at configure' in mode.reason, mode.reason
+        mode = set_parameter(probe, 'mode', 'continuous')    # not with the feet apart
+        assert not mode.successful and 'only while standing' in mode.reason, mode.reason
         speed = set_parameter(probe, 'on_demand.speed', 2.2)  # beyond the feasible range
         assert not speed.successful and 'on_demand.speed: 2.2' in speed.reason, speed.reason
         probe.publisher('target_speed', Float64).publish(Float64(data=1.0))   # refused

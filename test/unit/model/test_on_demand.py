@@ -9,8 +9,8 @@ import pytest
 from saddle_planner.model import PlannedStep, PlannerOptions, Standing, StepPlanner
 from saddle_planner.model.legs import JOINT_VELOCITIES, step_limits
 from saddle_planner.model.on_demand import RestStep
-from saddle_planner.model.planner import (ACCEPTED, CLAMPED, ON_DEMAND, QUEUED, REJECTED,
-                                          Resting)
+from saddle_planner.model.planner import (ACCEPTED, CLAMPED, CONTINUOUS, ON_DEMAND, QUEUED,
+                                          REJECTED, Resting)
 from saddle_planner.model.step import (COM_VX, COM_VY, COM_VZ, COM_X, COM_Y, CYCLE,
                                        DOUBLE_SUPPORT,
                                        LEFT_SUPPORT, LEFT_X, LEFT_Z, RIGHT_SUPPORT, RIGHT_X,
@@ -239,3 +239,26 @@ def test_a_warmed_trigger_plans_from_the_cache_and_warming_changes_nothing(plann
     PlannedStep._grids.clear()
     busy.warm_trigger(length)                   # a step under way: nothing to warm
     assert not PlannedStep._grids
+
+
+def test_the_mode_changes_only_standing_with_the_feet_together(planners):
+    planner = planners(mode=CONTINUOUS)
+    planner.command(1.0, 0.0)
+    planner.sample(0.5)
+    with pytest.raises(ValueError, match='only while standing'):
+        planner.set_mode(ON_DEMAND)
+    with pytest.raises(ValueError, match="mode: 'hopping'"):
+        planner.set_mode('hopping')
+    standing = planners(mode=CONTINUOUS)
+    standing.set_mode(ON_DEMAND, 0.0)
+    assert standing.trigger(0.0, 0.0).status == ACCEPTED
+    for t in np.arange(0.0, 2.5, 0.01):
+        standing.sample(float(t))
+    with pytest.raises(ValueError, match='feet apart'):      # resting, the feet a step apart
+        standing.set_mode(CONTINUOUS)
+    standing.command(0.0, 2.5)
+    for t in np.arange(2.5, 5.0, 0.01):
+        standing.sample(float(t))
+    standing.set_mode(CONTINUOUS)
+    assert standing.trigger(0.0, 5.0).status == REJECTED
+    assert standing.command(0.8, 5.0).status == ACCEPTED
