@@ -242,6 +242,33 @@ class PlannedStep:
         return self.values[i] + (tau - self.times[i])[:, None] * self._slopes[i]
 
 
+#: What the legs said of recent unrolled step geometries (_legs_limited), most recent last.
+_LIMITS = OrderedDict()
+_LIMITS_CACHE_SIZE = 64
+
+
+def _legs_limited(step):
+    """
+    Return whether the legs cannot follow `step` (legs.step_limits), remembering the answer.
+
+    The legs are solved in the path's unrolled coordinates from the step's support foot, so a
+    step with the same gaits, shape (but its curvature), side and lateral feet gets the same
+    answer: a steady per-side walk alternates two such steps, each checked once (3.5 ms).
+    """
+    start = step.start
+    key = (step.subject, step.before, step.after,
+           replace(step.shape, curvature_start=0.0, curvature_end=0.0), start.support_side,
+           start.support_y, start.other_y, start.other_clearance)
+    limited = _LIMITS.get(key)
+    if limited is None:
+        limited = _LIMITS[key] = bool(step_limits(step))
+        if len(_LIMITS) > _LIMITS_CACHE_SIZE:
+            _LIMITS.popitem(last=False)
+    else:
+        _LIMITS.move_to_end(key)
+    return limited
+
+
 def _steady_unrolled(step):
     """
     Return whether a step is steady but for its path's curvature.
@@ -909,7 +936,7 @@ class StepPlanner:
         for _ in range(REACH_RETRIES + 1):
             step = self._step(start, before, self._gait(speed))
             if (step.steady or _steady_unrolled(step) or not self.options.gait.check_legs
-                    or not step_limits(step)):
+                    or not _legs_limited(step)):
                 return step             # a steady gait's legs were checked by feasibility
             speed = v0 + (speed - v0) / 2.0
             if (speed - fallback) * (v1 - fallback) <= 0.0:

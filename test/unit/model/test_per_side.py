@@ -165,3 +165,19 @@ def test_random_per_side_gaits_and_symmetry_changes_stay_continuous():
         for run in runs:
             ratio = velocity_jump_ratio(subject, run)
             assert max(ratio.values()) < 0.4, (keys, ratio)
+
+
+def test_the_remembered_leg_checks_answer_as_a_fresh_check_does():
+    """A steady per-side walk checks its two kinds of step once each: the same answers."""
+    from saddle_planner.model.legs import step_limits
+    from saddle_planner.model.planner import _LIMITS, _legs_limited
+    _LIMITS.clear()
+    subject = SubjectParameters(**ASYMMETRIC)
+    _, _, _, steps = walk(subject, speed=1.3, duration=10.0, rate=500.0)
+    assert len(steps) > 12
+    remembered = len(_LIMITS)
+    assert remembered <= 8, remembered      # start, speed-up and two steady kinds
+    for step in steps:
+        if step.kind == 'walk' and not step.steady:
+            assert _legs_limited(step) == bool(step_limits(step))
+    assert len(_LIMITS) <= remembered + 2  # the walk's own steps were remembered
