@@ -12,7 +12,8 @@ Targets (issue 10), at 1 kHz with logging on and the speed changes: late ticks <
 timer's and <= the floor + 0.1 percentage points; logging <= +10 % CPU and no added late ticks.
 Issue 12: joint setpoints add <= 15 % CPU per tick (joints.enabled true against false).
 Issue 20: the default node (which asks for SCHED_FIFO 50) late <= 1.5x bare + 0.05 pp.
-Issue 21: a per-side gait (subject.*_asymmetry) against the default, in the same run.
+Issue 21: a per-side gait (subject.*_asymmetry) against the default, in the same run; with
+--yaw-rate R every variant also turns (R rad/s, left and right alternately every 2 s).
 Run: .venv/bin/python bench/bench_node.py [--seconds 30] [--rates 500,1000] [--only TEXT]
 """
 
@@ -188,7 +189,7 @@ rclpy.init()
 node = rclpy.create_node('bench_speed_changer')
 publisher = node.create_publisher(Float64, sys.argv[1], QoSProfile(
     depth=10, reliability=ReliabilityPolicy.RELIABLE))
-period, speeds, i = float(sys.argv[2]), (1.0, 1.4), 0
+period, speeds, i = float(sys.argv[2]), tuple(float(v) for v in sys.argv[3].split(',')), 0
 try:
     while rclpy.ok():
         publisher.publish(Float64(data=speeds[i % 2]))
@@ -239,6 +240,9 @@ def main():
     parser.add_argument('--seconds', type=float, default=30.0)
     parser.add_argument('--rates', default='500,1000')
     parser.add_argument('--executors', default='single_threaded,events')
+    parser.add_argument('--yaw-rate', type=float, default=0.0,
+                        help='also turn: command this yaw rate (rad/s), left and right '
+                             'alternately every 2 s (0: walk straight)')
     parser.add_argument('--speed-change', type=float, default=2.0,
                         help='command 1.0 / 1.4 m/s alternately this often (s); 0: never')
     parser.add_argument('--only', default='', help='run only node variants containing this')
@@ -263,7 +267,12 @@ def main():
     changer = None
     if args.speed_change > 0:
         changer = subprocess.Popen([sys.executable, '-c', SPEED_CHANGER, '/bench/target_speed',
-                                    str(args.speed_change)], env=env)
+                                    str(args.speed_change), '1.0,1.4'], env=env)
+    turner = None
+    if args.yaw_rate > 0:                   # issue 21: turning left and right, every 2 s
+        turner = subprocess.Popen([sys.executable, '-c', SPEED_CHANGER,
+                                   '/bench/target_yaw_rate', '2.0',
+                                   f'{args.yaw_rate},{-args.yaw_rate}'], env=env)
     try:
         with tempfile.TemporaryDirectory() as workdir:
             for rate in [float(r) for r in args.rates.split(',')]:
@@ -308,9 +317,10 @@ def main():
                           f'and {on["late_pct"] - off["late_pct"]:+.3f} pp late ticks')
                 results[rate] = rows
     finally:
-        if changer is not None:
-            changer.send_signal(signal.SIGINT)
-            changer.wait(10)
+        for helper in (changer, turner):
+            if helper is not None:
+                helper.send_signal(signal.SIGINT)
+                helper.wait(10)
     return results
 
 
