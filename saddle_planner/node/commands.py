@@ -38,7 +38,8 @@ class Commands:
         """
         Pass a command from topic `source` that arrived at `now_ns` through the gate.
 
-        `values`: {SPEED or YAW_RATE: value}, the speed first; return their CommandResults.
+        `values`: {SPEED or YAW_RATE: value} in the order to take them (a cmd_vel's yaw rate
+        first, so that a walk it starts turns from its first step); return the CommandResults.
         """
         gate = self.run.gate
         if gate.admit(now_ns) == FLOODED:

@@ -48,7 +48,7 @@ from ..settings import settings_from, SPECS
 
 #: What a message of each command topic asks for: {SPEED: m/s, YAW_RATE: rad/s}.
 COMMANDED = {session.TARGET_SPEED: lambda msg: {SPEED: msg.data},
-             session.CMD_VEL: lambda msg: {SPEED: msg.linear.x, YAW_RATE: msg.angular.z},
+             session.CMD_VEL: lambda msg: {YAW_RATE: msg.angular.z, SPEED: msg.linear.x},
              session.TARGET_YAW_RATE: lambda msg: {YAW_RATE: msg.data}}
 #: Longest walk to standing that deactivation waits for (s): from the top speed, several steps.
 STOP_WALK_LIMIT = 10.0
