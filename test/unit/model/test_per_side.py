@@ -140,7 +140,7 @@ def test_random_per_side_gaits_and_symmetry_changes_stay_continuous():
                 for name in SIDE_KEYS}
         keys['swing_clearance_asymmetry'] = float(rng.uniform(-0.02, 0.02))
         subject = SubjectParameters(**keys)
-        planner = StepPlanner(subject)
+        planner = StepPlanner(subject, PlannerOptions(joints=False))   # the steps' own rows
         steps, t, rate = [], 0.0, 1000.0
         planner.command(float(rng.uniform(0.3, 1.6)), 0.0)
         while t < 24.0:
