@@ -426,6 +426,11 @@ CHECK_SAMPLES = 120
 
 #: Events of rows that stand: walking share 0 (the timing is then unused).
 STANDING_EVENTS = (0.5, 0.75, 0.0)
+#: The swinging leg's weight in the pelvis solve of a step on demand, lighter than walking's
+#: SWING_WEIGHT: from rest the CoM shifts quasi-statically over the support foot, and a heavier
+#: swinging leg pulls the pelvis down on its side (list -11.2 deg at the default step with
+#: 0.26, -6.4 with 0.02; docs/model.md 8.4).
+REST_SWING_WEIGHT = 0.02
 
 
 def step_events(step, tau):
@@ -436,10 +441,10 @@ def step_events(step, tau):
     C2 at both ends), so that the pelvis leaves and reaches its standing pose at a walk. A
     step on demand (on_demand.RestStep, kind 'rest') is solved as standing throughout (it
     starts and ends at rest), but for its swinging leg's weight, which eases down to
-    SWING_WEIGHT while the foot is in the air and back, as in walking.
+    REST_SWING_WEIGHT while the foot is in the air and back, as in walking.
     """
     if step.kind == 'rest':
-        return STANDING_EVENTS + (step.solve_weights(tau, SWING_WEIGHT),)
+        return STANDING_EVENTS + (step.solve_weights(tau, REST_SWING_WEIGHT),)
     ease = smootherstep(np.asarray(tau, dtype=float) / step.duration)
     share = ease if step.kind == 'start' else 1.0 - ease if step.kind == 'stop' else 1.0
     return step.heel_strike_phase, step.toe_off_phase, share
