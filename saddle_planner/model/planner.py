@@ -28,7 +28,7 @@ from .on_demand import RestStep
 from .step import (CHANNELS, COM_X, CYCLE, DOUBLE_SUPPORT, GaitEnd, LEFT, LEFT_X, LEFT_Y,
                    RIGHT_X, RIGHT_Y, SPEED, STANDING, Step, StepShape, StepStart, STRAIGHT)
 from .subject import SubjectParameters
-from .turning import compose, map_rows, path_end, place, turning
+from .turning import compose, map_rows, path_end, place, turning, unrolled
 
 ACCEPTED, CLAMPED, REJECTED = 'accepted', 'clamped', 'rejected'
 #: A trigger taken while a step is under way, for when that step ends (on_demand.queue).
@@ -196,10 +196,7 @@ class PlannedStep:
 
     @classmethod
     def _grid(cls, step, sample_rate, joints):
-        start = step.start
-        key = (step.grid_key() if isinstance(step, RestStep) else (
-            step.subject, step.before, step.after, step.shape, start.support_side,
-            start.support_y, start.other_y, start.other_clearance)) + (sample_rate, joints)
+        key = step.grid_key() + (sample_rate, joints)
         grid = cls._grids.get(key)
         if grid is not None:
             cls._grids.move_to_end(key)
@@ -255,10 +252,7 @@ def _legs_limited(step):
     step with the same gaits, shape (but its curvature), side and lateral feet gets the same
     answer: a steady per-side walk alternates two such steps, each checked once (3.5 ms).
     """
-    start = step.start
-    key = (step.subject, step.before, step.after,
-           replace(step.shape, curvature_start=0.0, curvature_end=0.0), start.support_side,
-           start.support_y, start.other_y, start.other_clearance)
+    key = step.grid_key(unrolled(step.shape))
     limited = _LIMITS.get(key)
     if limited is None:
         limited = _LIMITS[key] = bool(step_limits(step))
@@ -276,8 +270,7 @@ def _steady_unrolled(step):
     Its legs are a steady step's: they are solved in the path's unrolled coordinates, which the
     curvature does not change (turning.py), so feasibility has checked them.
     """
-    return step.before == step.after and replace(
-        step.shape, curvature_start=0.0, curvature_end=0.0) == STRAIGHT
+    return step.before == step.after and unrolled(step.shape) == STRAIGHT
 
 
 def _local_rows(step, times, joints):

@@ -567,6 +567,12 @@ class Step:
         values[:, COM_YAW:] = 0.0       # unrolled: the path runs along +x (turning.py maps it)
         return values, phase
 
+    def grid_key(self, shape=None):
+        """Return what this step's rows, from its support foot, depend on (`shape`: instead)."""
+        start = self.start
+        return (self.subject, self.before, self.after, self.shape if shape is None else shape,
+                start.support_side, start.support_y, start.other_y, start.other_clearance)
+
     def next_start(self) -> StepStart:
         """Where the following step begins: the foot that landed here supports it."""
         support_y = self.landing_y

@@ -16,6 +16,7 @@ cos theta), constant curvature outside [0, L]. The rows here are step-local (pat
 origin, heading 0); `place` moves them rigidly to where the step's path piece begins.
 """
 
+from dataclasses import replace
 import math
 
 import numpy as np
@@ -35,6 +36,11 @@ FEET = ((LEFT_X, LEFT_YAW), (RIGHT_X, RIGHT_YAW))
 def turning(shape) -> bool:
     """Return whether a step shape's path curves anywhere (a straight one maps to itself)."""
     return shape.curvature_start != 0.0 or shape.curvature_end != 0.0
+
+
+def unrolled(shape):
+    """Return `shape` without its curvature: the step its legs see (they are solved unrolled)."""
+    return replace(shape, curvature_start=0.0, curvature_end=0.0)
 
 
 def curvature(shape, length, s):
