@@ -10,27 +10,26 @@ the session bag is written by a child process.
 
 Its parts: entities.py (publishers and subscriptions from the session contract, and the one
 publish-and-log path), stream.py (what is sent from the plan), commands.py (a command's way to
-the planner), triggers.py (a trigger's, for steps on demand), activation.py, housekeeping.py
+the planner), triggers.py (a trigger's, for steps on demand), inputs.py (their callbacks and
+~/stop, armed while active), activation.py, housekeeping.py
 (what runs when), status.py (status values, diagnostics, the status line),
 parameter_routing.py (run-time parameter changes), throttle.py, lifecycle.py (transition
 guards), descriptors.py; and the ROS-free command gate, health window, tick and planning
 threads, message builders and real-time settings.
 """
 
-import functools
 import gc
 import sys
 import threading
 
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
-from std_srvs.srv import Trigger
 
 from . import housekeeping, parameter_routing, realtime, status
 from .activation import Activation
-from .commands import Commands, SPEED, YAW_RATE
 from .descriptors import declare_all
 from .entities import Entities
+from .inputs import Inputs
 from .lifecycle import guard_change_state, said_if_raised
 from .parameter_routing import SPEED_LIMITS
 from .plan_ahead import PlanAhead
@@ -38,7 +37,6 @@ from .run_time import RunTimeChanges
 from .stream import SetpointStream
 from .throttle import WarningThrottle
 from .ticker import Ticker
-from .triggers import take_step, Triggers
 from .. import session
 from ..bag.topics import BagError
 from ..model import StepPlanner
@@ -46,10 +44,6 @@ from ..model.planner import ON_DEMAND, Playhead
 from ..session import NODE_NAME
 from ..settings import settings_from, SPECS
 
-#: What a message of each command topic asks for: {SPEED: m/s, YAW_RATE: rad/s}.
-COMMANDED = {session.TARGET_SPEED: lambda msg: {SPEED: msg.data},
-             session.CMD_VEL: lambda msg: {YAW_RATE: msg.angular.z, SPEED: msg.linear.x},
-             session.TARGET_YAW_RATE: lambda msg: {YAW_RATE: msg.data}}
 #: Longest walk to standing that deactivation waits for (s): from the top speed, several steps.
 STOP_WALK_LIMIT = 10.0
 
@@ -68,9 +62,9 @@ class PlannerNode(LifecycleNode):
         self._ticker = self._playhead = self._plan_ahead = None
         self._start_timer = self._housekeeping_timer = None
         self._plan_lock = threading.Lock()   # planning: executor and planning thread, not tick
-        self._run = self._commands = None    # Activation and its Commands, from on_activate
-        self._triggers = None                # and its Triggers (steps on demand)
+        self._run = None                     # Activation, from on_activate
         self._entities = self._stream = None  # Entities and SetpointStream, while configured
+        self._inputs = None                  # Inputs, while configured (armed while active)
         self._warn_throttled = WarningThrottle(self.get_logger().warning)
         self._tasks = {housekeeping.COMMAND_TIMEOUT: self._on_command_timeout,
                        housekeeping.VISUALS: self._publish_visuals,
@@ -123,18 +117,16 @@ class PlannerNode(LifecycleNode):
 
     def _create_entities(self):
         """Create every publisher and subscription the contract names, ~/stop and ~/step."""
-        callbacks = {topic: functools.partial(self._receive, COMMANDED[topic])
-                     for topic in session.COMMANDS}
-        callbacks[session.STEP_REQUEST] = self._receive_step
-        self._entities = Entities(
-            self, callbacks, self.settings.planner.joints,
-            services={'~/stop': (Trigger, self._on_stop), '~/step': (Trigger, self._on_step)})
-        self._stream = SetpointStream(self._entities, self.settings)
+        inputs = Inputs(self.planner, self._plan_lock, self._now_ns, self._publish_trajectory,
+                        self._warn_throttled)
+        self._entities = inputs.entities = Entities(
+            self, inputs.subscriptions(), self.settings.planner.joints, inputs.services())
+        self._inputs, self._stream = inputs, SetpointStream(self._entities, self.settings)
 
     def _destroy_entities(self):
         if self._entities is not None:
             self._entities.destroy()
-            self._entities = self._stream = None
+            self._entities = self._stream = self._inputs = None
 
     @said_if_raised
     def on_activate(self, state):
@@ -147,15 +139,9 @@ class PlannerNode(LifecycleNode):
         self._plan_ahead = PlanAhead(self.planner, self._plan_lock, self._on_plan_error,
                                      on_planned=self._publish_trajectory,
                                      on_start=self._configure_planning_thread)
-        applied = {SPEED: self._entities[session.APPLIED_COMMAND],
-                   YAW_RATE: self._entities[session.APPLIED_YAW_RATE]}
-        self._commands = Commands(self.planner, self._plan_lock, self._run, applied, self._now_ns,
-                                  self._publish_trajectory, self._warn_throttled)
-        self._triggers = Triggers(self.planner, self._plan_lock, self._run,
-                                  self._entities[session.STEP_TRIGGER], self._now_ns,
-                                  self._publish_trajectory, self._warn_throttled)
+        self._inputs.arm(self._run)
         if settings.initial_speed > 0.0 and settings.planner.mode != ON_DEMAND:
-            self._commands.command(settings.initial_speed, 'initial_speed')
+            self._inputs.commands.command(settings.initial_speed, 'initial_speed')
         gc.collect()
         gc.freeze()        # no full collections of start-up objects while walking (rclpy notes)
         self._ticker = Ticker(1.0 / settings.rate_hz, self._tick,
@@ -230,10 +216,11 @@ class PlannerNode(LifecycleNode):
             self.get_logger().warning('deactivating while walking on simulated time: the clock '
                                       'cannot advance here; holding the last setpoint')
             return
-        self._commands.command(0.0, 'deactivate')
+        commands = self._inputs.commands
+        commands.command(0.0, 'deactivate')
         self.get_logger().info('walking to standing before setpoints stop')
-        self._commands.wait_until_standing(self._ticker, STOP_WALK_LIMIT,
-                                           settle=3.0 / self.settings.rate_hz)
+        commands.wait_until_standing(self._ticker, STOP_WALK_LIMIT,
+                                     settle=3.0 / self.settings.rate_hz)
 
     def stop_ticking(self):
         """Stop the tick thread at once (process exit; not a safe stop)."""
@@ -254,6 +241,8 @@ class PlannerNode(LifecycleNode):
                 self._entities.log_to(None)
 
     def _destroy_timers(self):
+        if self._inputs is not None:
+            self._inputs.disarm()
         for thread in (self._ticker, self._plan_ahead):
             if thread is not None:
                 thread.stop()
@@ -278,35 +267,6 @@ class PlannerNode(LifecycleNode):
             self._run.tick_errors += 1
             self._warn_throttled('tick', f'tick failed: {error!r}')
 
-    # ---- commands ---------------------------------------------------------------------
-    def _receive(self, commanded, channel, msg):
-        try:
-            now_ns = self._now_ns()
-            channel.publish_and_log(msg, now_ns)            # logged as received, bad ones too
-            if self.planner is not None and self._ticker is not None:
-                self._commands.receive(commanded(msg), channel.name, now_ns)
-        except Exception as error:
-            self._warn_throttled('receive', f'{channel.name}: command not handled: {error!r}')
-
-    def _receive_step(self, channel, msg):
-        try:
-            now_ns = self._now_ns()
-            channel.publish_and_log(msg, now_ns)            # logged as received, bad ones too
-            self._step(msg.data, channel.name, now_ns, gated=True)
-        except Exception as error:
-            self._warn_throttled('receive', f'{channel.name}: step request not handled: '
-                                            f'{error!r}')
-
-    def _step(self, length, source, now_ns=None, gated=False):
-        active = self.planner is not None and self._ticker is not None
-        return take_step(self._triggers if active else None,
-                         self._entities and self._entities.get(session.STEP_TRIGGER), length,
-                         source, now_ns or self._now_ns(), gated)
-
-    def _on_step(self, request, response):
-        response.success, response.message = self._step(0.0, '~/step')
-        return response
-
     def _now_ns(self):
         return self.get_clock().now().nanoseconds
 
@@ -321,16 +281,6 @@ class PlannerNode(LifecycleNode):
             self._stream.trajectory(self.planner.plan, self._run,
                                     self._now_ns())
 
-    def _on_stop(self, request, response):
-        if self.planner is None or self._ticker is None:
-            response.success, response.message = False, 'not active'
-            return response
-        self._commands.command(0.0, '~/stop')
-        response.success = True
-        response.message = ('stopping: finishing the current step, then standing'
-                            if self.planner.walking else 'already standing')
-        return response
-
     # ---- housekeeping -------------------------------------------------------------------
     def _housekeeping(self):
         try:
@@ -341,7 +291,7 @@ class PlannerNode(LifecycleNode):
             self._warn_throttled('housekeeping', f'housekeeping failed: {error!r}')
 
     def _on_command_timeout(self, now):
-        self._commands.command(0.0, 'command_timeout')
+        self._inputs.commands.command(0.0, 'command_timeout')
         self.get_logger().warning(f'no command for {self._run.gate.timeout:g} s: stopping safely')
 
     def _publish_visuals(self, now):

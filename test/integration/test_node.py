@@ -427,8 +427,9 @@ def test_speed_profile_exits_when_no_planner_listens(probe, tmp_path):
     received = probe.subscribe('com_setpoint', PoseStamped)
     planner = PlannerProcess(tmp_path, probe.namespace, '-p', 'log.enabled:=false', '-p',
                              'initial_speed:=0.0')
+    # Long enough for the profile to discover the planner on a loaded machine (1.5 s was not).
     command = [sys.executable, '-m', 'saddle_planner.node.speed_profile', '--preset', 'demo',
-               '--no-planner-timeout', '1.5', '--ros-args', '-r', f'__ns:={probe.namespace}']
+               '--no-planner-timeout', '4', '--ros-args', '-r', f'__ns:={probe.namespace}']
     runner = subprocess.Popen(command, env=python_env(), stdout=subprocess.PIPE,
                               stderr=subprocess.STDOUT, text=True)
     try:
@@ -442,4 +443,4 @@ def test_speed_profile_exits_when_no_planner_listens(probe, tmp_path):
         runner.kill()
         planner.stop()
     assert runner.returncode == 1, output
-    assert 'no planner has subscribed to' in output and 'for 1.5 s' in output
+    assert 'no planner has subscribed to' in output and 'for 4 s' in output
