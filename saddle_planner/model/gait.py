@@ -111,6 +111,7 @@ class GaitParameters:
     swing_speed_mid: float  # swinging foot's forward speed when it passes the support (m/s)
     max_downward_acceleration: float  # of the CoM, over the step (m/s^2)
     com_height_law: str     # GaitOptions.com_height_law this gait was made with
+    readings: str = 'human'  # GaitOptions.readings this gait was made with
 
     @property
     def frequency(self) -> float:
@@ -294,7 +295,7 @@ def gait_parameters(subject: SubjectParameters, speed: float,
         ankle_lead_time=ankle_lead_time, z_max=z_max, z_hs=z_hs, a_z=a_z,
         toe_off_angle=toe_off_angle, swing_speed_mid=swing_speed_mid,
         max_downward_acceleration=max_down,
-        com_height_law=options.com_height_law)
+        com_height_law=options.com_height_law, readings=options.readings)
 
 
 def com_height_steady(u_hs, u_ankle, z_max, a_z, u, law='smooth'):

@@ -55,6 +55,14 @@ FOOT_FLAT = 0.118
 #: Fitted, like the constants above, to the gait-lab joint curves (scripts/fit_joint_curves.py).
 LANDING_TOE_UP = 0.73
 LANDING_TOE_UP_POWER = 2.1
+#: The lifting foot's lead over the saddle line, as a share of the first swing half's travel:
+#: a bump 16 s^2 (1 - s)^2 (value and rate 0 at lift-off and where the feet pass), so the
+#: foot moves off sooner, as people's does. At 10-40 % of swing the saddle line alone leaves
+#: it 1-3 points of its travel behind the gait lab's fourteen adults at 1.0-1.9 m/s (they have
+#: moved it 14 % of the way at 20 % of swing, at both speeds). Set from that travel, not
+#: fitted: 0.055-0.076 match people's at 20 % of swing from 1.0 to 1.9 m/s (docs/model.md,
+#: section 3, "Swing lead"). 0 with the paper's readings (GaitEnd.swing_lead).
+SWING_LEAD = 0.06
 #: Share of the first swing half at which the heel-height target is checked (9 points).
 _HEEL_CHECK = np.linspace(0.1, 0.5, 9)
 #: Share of the landing swing half at which heel and toe are checked above the ground: to
@@ -155,6 +163,8 @@ class GaitEnd:
     com_height_law: str = 'smooth'
     #: The sway the swing foot's saddle line is drawn through (gait.py, reading 11b).
     line_amplitude: float = 0.0
+    #: The lifting foot's lead over the saddle line (SWING_LEAD; 0: the paper's eq. 5 alone).
+    swing_lead: float = 0.0
 
     @classmethod
     def walking(cls, gait: GaitParameters) -> 'GaitEnd':
@@ -166,7 +176,8 @@ class GaitEnd:
                    gait.ankle_lead_time / gait.step_time, gait.z_max, gait.a_z,
                    gait.swing_speed_mid, gait.swing_time, False,
                    gait.toe_off_time / gait.step_time, MID_SWING_PITCH * gait.toe_off_angle,
-                   rate, gait.com_height_law, gait.line_amplitude)
+                   rate, gait.com_height_law, gait.line_amplitude,
+                   SWING_LEAD if gait.readings == 'human' else 0.0)
 
     @classmethod
     def stand(cls, subject: SubjectParameters, stance_width: float) -> 'GaitEnd':
@@ -504,6 +515,8 @@ class Step:
             support[0, late] = self._saddle_swing(com[:, late], s, self.landing_x,
                                                   self.landing_y, start.support_y,
                                                   self._lifting_swing)
+            support[0, late] += (self.after.swing_lead * (self.landing_x - self.toe_off_x)
+                                 * 16.0 * (s * (1.0 - s)) ** 2)
             pitch = hermite(s, *self._lifting_pitch)
             toe = (self.lifting_clearance * s * s * (3.0 - 2.0 * s)
                    + self._lifting_lift * 16.0 * (s * (1.0 - s)) ** 2)

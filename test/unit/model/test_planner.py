@@ -5,13 +5,14 @@ import math
 import numpy as np
 import pytest
 
-from saddle_planner.model import (gait_parameters, PlannedStep, PlannerOptions, Standing, Step,
-                                  StepPlanner)
+from saddle_planner.model import (gait_parameters, GaitOptions, PlannedStep, PlannerOptions,
+                                  Standing, Step, StepPlanner)
 from saddle_planner.model.legs import step_limits
 from saddle_planner.model.step import (CHANNELS, COM_VX, COM_VY, COM_VZ, COM_X, COM_Y, COM_Z,
-                                       DOUBLE_SUPPORT, GaitEnd, LEFT_PITCH, LEFT_SUPPORT, LEFT_X,
-                                       LEFT_Y, LEFT_Z, RIGHT_PITCH, RIGHT_SUPPORT, RIGHT_X,
-                                       RIGHT_Y, RIGHT_Z, STANDING)
+                                       DOUBLE_SUPPORT, foot_contacts, GaitEnd, LEFT_PITCH,
+                                       LEFT_SUPPORT, LEFT_X, LEFT_Y, LEFT_Z, RIGHT_PITCH,
+                                       RIGHT_SUPPORT, RIGHT_X, RIGHT_Y, RIGHT_Z, STANDING,
+                                       SWING_LEAD)
 from saddle_planner.model.stride import sample_steps, steady_steps
 
 POSITIONS = [COM_X, COM_Y, COM_Z, LEFT_X, LEFT_Y, LEFT_Z, LEFT_PITCH,
@@ -202,6 +203,36 @@ def test_feet_land_at_half_the_step_width_and_swing_clears_the_ground(subject):
     # Feet never move backwards.
     assert np.diff(values[:, LEFT_X]).min() > -1e-9
     assert np.diff(values[:, RIGHT_X]).min() > -1e-9
+
+
+#: The lifting foot's travel (% of its stride's) at 10, 20, 30 and 40 % of swing time: the
+#: fourteen adults of the bundled gait-lab fixture (Schreiber & Moissenet 2019, Sci Data 6:111),
+#: midpoint of the heel and 2nd metatarsal markers, 27 fast strides (1.71 m/s; 22 comfortable
+#: ones, 1.24 m/s: 6.1, 14.6, 24.9, 36.6), SD 0.3-1.0 (docs/model.md, section 3, "Swing x").
+PEOPLE_SWING_TRAVEL = np.array([5.6, 14.0, 24.5, 36.4])
+
+
+def lifting_travel(steps, rate=2000.0):
+    """Return the left foot's travel (%) at 10, 20, 30 and 40 % of its first whole swing."""
+    times = np.arange(0.0, steps[-1].start.time + steps[-1].duration, 1.0 / rate)
+    values, phase = sample_steps(steps, times)
+    down = foot_contacts(phase)[0]
+    off = np.flatnonzero(down[:-1] & ~down[1:])[0] + 1
+    strike = off + np.flatnonzero(down[off:])[0]
+    x = values[off:strike + 1, LEFT_X]
+    percent = (times[off:strike + 1] - times[off]) / (times[strike] - times[off]) * 100.0
+    return np.interp([10.0, 20.0, 30.0, 40.0], percent, (x - x[0]) / (x[-1] - x[0]) * 100.0)
+
+
+@pytest.mark.parametrize('speed', [1.0, 1.3, 1.6])
+def test_the_lifting_foot_moves_off_as_peoples_does(subject, speed):
+    # The saddle line alone lags people's by 2-3 points at 20 % of swing (SWING_LEAD = 0).
+    travel = lifting_travel(steady_steps(subject, speed, 6))
+    assert np.abs(travel - PEOPLE_SWING_TRAVEL).max() < 2.0, travel
+    # The paper's readings keep its eq. 5 swing: no lead, the saddle line alone.
+    paper = GaitEnd.walking(gait_parameters(subject, speed, GaitOptions(readings='paper')))
+    assert paper.swing_lead == 0.0 and GaitEnd.walking(
+        gait_parameters(subject, speed)).swing_lead == SWING_LEAD > 0.0
 
 
 def test_com_advances_at_the_commanded_speed(subject):
