@@ -6,15 +6,25 @@ Usage: scripts/fit_joint_curves.py [--iterations N] [--seed S]
 
 The constants of model/step.py (HEEL_OFF, PUSH_OFF_RATE, MID_SWING_PITCH, MID_SWING_PITCH_RATE,
 FOOT_FLAT, LANDING_TOE_UP, LANDING_TOE_UP_POWER) and of model/legs.py (LEAD_TIME,
-LEAD_DOUBLE_SUPPORT, LEAD_WEIGHT, SWING_WEIGHT, LANDING_SPAN, LIST_WEIGHT) were chosen with this
-search (docs/model.md, section 6, "Against people"): it measures the default subject at 0.7, 1.3
-and 1.6 m/s the way `gait compare` does and scores each candidate by how far each joint's share of
-the cycle inside the band of the nearest bundled gait-lab group
-(saddle_planner/norms/gait_lab.yaml, Schreiber & Moissenet 2019) falls below 84 %, plus ten times
-each degree by which a joint feature leaves the range the tests assert
-(test/unit/analysis/test_human_like.py). The search is random, then local around the best so far,
-from the constants as they stand; it prints each improvement. This script is for maintainers: the
-package reads only the constants.
+LEAD_DOUBLE_SUPPORT, LEAD_WEIGHT, SWING_WEIGHT, LANDING_SPAN, LIST_WEIGHT) search the trade-off
+between the joints and the pelvis (docs/model.md, section 6, "Against people"). It measures the
+default subject at 0.7, 1.3 and 1.6 m/s the way `gait compare` does and scores each candidate by
+- how far each joint's share of the cycle inside the band of the nearest bundled gait-lab group
+  (saddle_planner/norms/gait_lab.yaml, Schreiber & Moissenet 2019) falls below 84 %, and 30
+  times more below 80.5 % (the tests' 80 %);
+- 30 times each degree by which a joint feature leaves the range the tests assert, less half a
+  degree (test/unit/analysis/test_human_like.py);
+- 30 times each degree of pelvic list beyond 6 deg (people about 4-5);
+- 300 times each m/s by which the pelvis's forward speed peak-to-peak comes within 0.02 m/s of
+  its gait-lab band's edges or leaves it (a balance trainer at the pelvis is moved by it).
+The constants in the tree were chosen with the first two terms alone (weighted 1 and 10). With
+all four, no set this search found keeps every tested joint feature, every joint curve and the
+pelvis's list and surge at once (docs/model.md, section 6, "What stays outside"), so the tree
+keeps them. The pitch constants stay within what the same trials' foot markers show
+(MID_SWING_PITCH 0.28-0.49 of the toe-off pitch; its rate about 290-480 deg/s); SWING_LEAD is not
+searched: it is set from the same trials' foot travel (model/step.py). The search is random,
+then local around the best so far, from the constants as they stand; it prints each
+improvement. This script is for maintainers: the package reads only the constants.
 """
 
 import argparse
@@ -30,21 +40,25 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..'
 from saddle_planner.analysis.human_likeness import (  # noqa: E402
     measure_gait, nearest_band_share)
 from saddle_planner.model import legs, step, SubjectParameters  # noqa: E402
+from saddle_planner.model.legs import (  # noqa: E402
+    JOINT_ANGLES, PELVIS_ANGLES, PELVIS_JOINTS, sample_joints)
+from saddle_planner.model.stride import steady_steps  # noqa: E402
 from saddle_planner.norms import load_norms  # noqa: E402
 
 #: Each constant's module and search range (low, high, and 'log' for a log-uniform one).
 SPACE = {
     'HEEL_OFF': (step, 0.0, 0.4), 'PUSH_OFF_RATE': (step, 1.0, 2.5),
-    'MID_SWING_PITCH': (step, 0.15, 0.45), 'MID_SWING_PITCH_RATE': (step, 0.5, 3.5),
+    'MID_SWING_PITCH': (step, 0.28, 0.49), 'MID_SWING_PITCH_RATE': (step, 1.5, 2.4),
     'FOOT_FLAT': (step, 0.08, 0.16), 'LANDING_TOE_UP': (step, 0.0, 1.0),
     'LANDING_TOE_UP_POWER': (step, 1.5, 6.0),
-    'LEAD_TIME': (legs, 0.0, 0.05), 'LEAD_DOUBLE_SUPPORT': (legs, 0.0, 1.0),
+    'LEAD_TIME': (legs, 0.0, 0.06), 'LEAD_DOUBLE_SUPPORT': (legs, 0.0, 1.0),
     'LEAD_WEIGHT': (legs, 0.01, 10.0, 'log'), 'SWING_WEIGHT': (legs, 0.005, 0.5, 'log'),
-    'LANDING_SPAN': (legs, 20.0, 40.0), 'LIST_WEIGHT': (legs, 0.3, 3.0, 'log'),
+    'LANDING_SPAN': (legs, 20.0, 40.0), 'LIST_WEIGHT': (legs, 0.2, 3.0, 'log'),
 }
 SPEEDS = (0.7, 1.3, 1.6)
 JOINT_CURVES = ('knee_curve', 'hip_curve', 'ankle_curve')
 TARGET_SHARE = 84.0
+TESTED_SHARE = 80.5
 
 
 def feature_misses(measured):
@@ -61,6 +75,20 @@ def feature_misses(measured):
         -21.0 - measured.scalars['ankle_push_off_peak']))
 
 
+def _walked(subject, speed, rate=500.0):
+    """Sample six steady steps of `subject` at `speed` with joints: the rows."""
+    steps = steady_steps(subject, speed, 6)
+    start, end = steps[0].start.time, steps[-1].start.time + steps[-1].duration
+    times = start + np.arange(0.0, end - start, 1.0 / rate)
+    return sample_joints(steps, times)[0]
+
+
+def list_peak(values):
+    """Return the largest pelvic list (deg) over the walked rows."""
+    column = JOINT_ANGLES.start + PELVIS_ANGLES.start + PELVIS_JOINTS.index('pelvis_list')
+    return float(np.degrees(np.abs(values[:, column]).max()))
+
+
 def score(norms, subject, constants):
     """Set `constants` and return (score, the nine shares): lower is better."""
     for name, value in constants.items():
@@ -71,8 +99,12 @@ def score(norms, subject, constants):
         for key in JOINT_CURVES:
             share = nearest_band_share(norms, measured, key)
             shares.append(round(share))
-            total += max(0.0, TARGET_SHARE - share)
-        total += 10.0 * feature_misses(measured)
+            total += max(0.0, TARGET_SHARE - share) + 30.0 * max(0.0, TESTED_SHARE - share)
+        values = _walked(subject, speed)
+        total += 30.0 * feature_misses(measured) + 30.0 * max(0.0, list_peak(values) - 6.0)
+        surge = measured.scalars['pelvis_vx_ptp']
+        for _, band in norms.quantities['pelvis_vx_ptp'].bands(speed, subject.body_height):
+            total += 300.0 * max(0.0, surge - band.high + 0.02, band.low + 0.02 - surge)
     return total, shares
 
 

@@ -10,7 +10,8 @@ forward speed falls below 0.8 m/s; toe-off: the 2nd metatarsal head's forward sp
 0.8 m/s), foot pitch from the heel (FCC) to 2nd metatarsal (FM2) line minus its flat-foot value,
 heel and toe heights above their flat-foot heights (heel heights and step length as fractions
 of body height), the pelvis centroid (IAS, IPS) standing in for
-the CoM. Markers are low-pass filtered (2nd order Butterworth, 6 Hz, both directions; pelvis 5 Hz).
+the CoM, and its forward speed's peak-to-peak over each stride for the pelvis's. Markers are
+low-pass filtered (2nd order Butterworth, 6 Hz, both directions; pelvis 5 Hz).
 Trials are grouped as comfortable (condition C4) and fast (C5). This script is for maintainers:
 the package reads only its output.
 """
@@ -49,6 +50,7 @@ def strides(path):
     forward = math.copysign(1.0, pelvis[-1, 0] - pelvis[0, 0])
     speed = abs(pelvis[-1, 0] - pelvis[0, 0]) / (t[-1] - t[0])
     com_z = pelvis[:, 1]
+    pelvis_vx = np.gradient(pelvis[:, 0] * forward, t)
     com_az = np.gradient(np.gradient(com_z, t), t)
     inner = slice(15, -15)                       # filter edges left out
     out = []
@@ -103,6 +105,7 @@ def strides(path):
                 toe_curve=np.interp(SWING, swing_pct, toe_z[swing]),
                 path_curve=np.interp(SWING, path_x, cor_z[swing]) / height,
                 com_acc_curve=np.interp(CYCLE, cycle, com_az[a:b + 1]),
+                pelvis_vx_ptp=float(np.ptp(pelvis_vx[a:b + 1])),
                 **{key: np.interp(CYCLE, cycle, curve[a:b + 1])
                    for key, curve in joint_curves.items()})
             pct = np.linspace(0.0, 100.0, len(CYCLE))
@@ -161,7 +164,7 @@ def main(argv):
                     'peak_pitch', 'heel_strike_pitch', 'heel_height', 'toe_clearance',
                     'com_z_ptp', 'com_y_ptp', 'com_az_min', 'com_az_max', 'com_acc_shape',
                     'knee_swing_peak', 'knee_loading_peak', 'hip_extension_peak',
-                    'ankle_push_off_peak'):
+                    'ankle_push_off_peak', 'pelvis_vx_ptp'):
             mean, low, high = band([r[key] for r in chosen])
             print(f'      {key}: {{mean: {number(mean)}, low: {number(low)}, '
                   f'high: {number(high)}}}')

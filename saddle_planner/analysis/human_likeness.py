@@ -14,7 +14,8 @@ import numpy as np
 
 from ..model.feasibility import gait_feasibility
 from ..model.gait import GaitOptions
-from ..model.legs import ANKLE_DORSIFLEXION, HIP_FLEXION, JOINT_ANGLES, KNEE_FLEXION, sample_joints
+from ..model.legs import (ANKLE_DORSIFLEXION, HIP_FLEXION, JOINT_ANGLES, KNEE_FLEXION,
+                          PELVIS_CENTRE, sample_joints)
 from ..model.legs import JOINTS
 from ..model.planner import PlannerOptions, walked_steps
 from ..model.step import (COM_VZ, COM_Y, COM_Z, foot_contacts, LEFT, LEFT_PITCH, LEFT_X, LEFT_Z,
@@ -100,6 +101,9 @@ def measure_gait(subject, speed, options=GaitOptions(), side=LEFT) -> MeasuredGa
         'com_az_min': float(acc.min()),
         'com_az_max': float(acc.max()),
         'com_acc_shape': max(-float(acc.min()), float(acc.max())) * step_time ** 2 / z_ptp,
+        # What a balance trainer at the pelvis is moved by: its surge (docs/model.md, 6).
+        'pelvis_vx_ptp': float(np.ptp(np.gradient(values[cycle, PELVIS_CENTRE.start],
+                                                  times[cycle]))),
     }
     cycle_x = np.linspace(0.0, 100.0, CYCLE_POINTS)
     swing_x = np.linspace(0.0, 100.0, SWING_POINTS)

@@ -10,7 +10,8 @@ TABLE = (('v m/s', 'speed', 2), ('t_Step s', 't_step', 4), ('cadence', 'cadence'
          ('A_z m', 'a_z', 4), ('t_HS0 s', 't_hs0', 4), ('z_MAX m', 'z_max', 4),
          ('DS %', 'double_support_pct', 1), ('stance %', 'stance_pct', 1))
 #: `gait compare`'s units: (factor from SI, unit, digits) per norms unit.
-DISPLAY = {'m': (100.0, 'cm', 1), 's': (1.0, 's', 3), 'm/s^2': (1.0, 'm/s^2', 2)}
+DISPLAY = {'m': (100.0, 'cm', 1), 's': (1.0, 's', 3), 'm/s^2': (1.0, 'm/s^2', 2),
+           'm/s': (1.0, 'm/s', 2)}
 
 
 def table_lines(table, subject, readings, a_y_law):

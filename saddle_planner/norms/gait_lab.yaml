@@ -26,6 +26,7 @@ groups:
       knee_loading_peak: {mean: 14, low: 8.168, high: 19.83}
       hip_extension_peak: {mean: -13.57, low: -23.01, high: -4.14}
       ankle_push_off_peak: {mean: -11.45, low: -21.94, high: -0.962}
+      pelvis_vx_ptp: {mean: 0.3656, low: 0.2774, high: 0.4538}
     curves:
       pitch_curve:
         n: 4
@@ -91,6 +92,7 @@ groups:
       knee_loading_peak: {mean: 16.52, low: 11.86, high: 21.18}
       hip_extension_peak: {mean: -15.87, low: -22.84, high: -8.9}
       ankle_push_off_peak: {mean: -11.57, low: -22.22, high: -0.9175}
+      pelvis_vx_ptp: {mean: 0.4143, low: 0.1884, high: 0.6401}
     curves:
       pitch_curve:
         n: 4

@@ -213,6 +213,12 @@ quantities:
     set_by: model
     series:
       - from: gait_lab
+  pelvis_vx_ptp:
+    label: pelvis forward speed peak-to-peak
+    unit: m/s
+    set_by: model
+    series:
+      - from: gait_lab
   knee_swing_peak:
     label: knee flexion peak in swing
     unit: deg

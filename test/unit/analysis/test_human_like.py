@@ -70,8 +70,10 @@ def test_stance_law_out_of_range_is_refused_and_no_double_support_is_infeasible(
 
 #: Model quantities the default subject misses, and why (docs/model.md, sections 5 and 6): the
 #: CoM is the paper's pendulum, which under human step lengths rises and falls more than
-#: people's (the pelvis, not the CoM, follows the legs).
-KNOWN_MISSES = {'com_z_ptp': 'rigid pendulum', 'com_acc_shape': 'rigid pendulum'}
+#: people's (the pelvis, not the CoM, follows the legs); and the pelvis surges fore-aft more
+#: than people's, because its lead over the constant-speed CoM changes within each step.
+KNOWN_MISSES = {'com_z_ptp': 'rigid pendulum', 'com_acc_shape': 'rigid pendulum',
+                'pelvis_vx_ptp': 'solved lead'}
 
 
 @pytest.mark.parametrize('quantity', [q for q in MODEL_QUANTITIES if q not in KNOWN_MISSES])
@@ -187,20 +189,16 @@ def test_the_ankle_has_every_human_feature(subject, speed):
     assert gait.scalars['ankle_push_off_peak'] <= -4.0
 
 
-@pytest.mark.parametrize('speed', JOINT_SPEEDS)
-def test_the_knee_curve_lies_in_the_gait_lab_band(subject, speed):
-    assert nearest_band_share(NORMS, measure_gait(subject, speed), 'knee_curve') >= 80.0
-
-
 #: Curves still outside the gait-lab band over more than 20 % of the cycle (docs/model.md,
 #: section 6): the hip at 1.6 m/s, whose thigh leans further forward than people's in early
 #: stance (6-30 % of the cycle).
 CURVE_SHORTFALLS = [('hip_curve', 1.6)]
 
 
-@pytest.mark.parametrize('key, speed', [(k, v) for k in ('hip_curve', 'ankle_curve')
+@pytest.mark.parametrize('key, speed', [(k, v) for k in ('knee_curve', 'hip_curve', 'ankle_curve')
                                         for v in JOINT_SPEEDS])
-def test_the_hip_and_ankle_curves_against_the_gait_lab_band(subject, key, speed):
+def test_each_joint_curve_lies_in_the_gait_lab_band(subject, key, speed):
+    # Issue 18: over at least 80 % of the cycle, against the band of the nearest gait-lab group.
     share = nearest_band_share(NORMS, measure_gait(subject, speed), key)
     if (key, speed) in CURVE_SHORTFALLS:
         assert share < 80.0, 'a shortfall is fixed: move it out of CURVE_SHORTFALLS and the docs'

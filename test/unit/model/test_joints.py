@@ -9,10 +9,10 @@ from saddle_planner.model import (feasible_speed_range, gait_feasibility, GaitOp
                                   PlannerOptions, StepPlanner, SubjectError, SubjectParameters)
 from saddle_planner.model.legs import (ANKLE_DORSIFLEXION, DEFAULT_JOINT_NAMES, HIP_FLEXION,
                                        hip_positions, JOINT_ANGLES, JOINT_VELOCITIES,
-                                       KNEE_FLEXION, LEAD_TIME, leg_angles, leg_excess,
-                                       leg_points, LegGeometry, PELVIS_ANGLES, PELVIS_CENTRE,
-                                       PELVIS_SLACK_RATIO, ROW_WITH_JOINTS, sample_joints,
-                                       STANDING_EVENTS)
+                                       KNEE_FLEXION, LEAD_DOUBLE_SUPPORT, LEAD_TIME, leg_angles,
+                                       leg_excess, leg_points, LegGeometry, PELVIS_ANGLES,
+                                       PELVIS_CENTRE, PELVIS_SLACK_RATIO, ROW_WITH_JOINTS,
+                                       sample_joints, STANDING_EVENTS)
 from saddle_planner.model.profiles import run_profile
 from saddle_planner.model.step import (CHANNELS, COM_VX, COM_X, COM_Y, COM_Z, LEFT_PITCH,
                                        LEFT_X, RIGHT_PITCH, RIGHT_X)
@@ -42,12 +42,13 @@ def test_forward_kinematics_of_the_angles_gives_back_the_plan(subject):
         hip = np.stack(hip_positions(geometry, centre, angles[:, PELVIS_ANGLES], sign), axis=1)
         assert np.abs(points[f'{side}_hip'] - hip).max() < 1e-12
         # One body: the hips w/2 either side of the pelvis centre, which is over the CoM
-        # sideways, within 3 cm fore-aft of where the CoM will be LEAD_TIME later (its lead
-        # target, docs/model.md section 6), and hip_drop +- the slack below it.
+        # sideways, within 3 cm fore-aft of its lead target (where the CoM will be LEAD_TIME
+        # later in single support, LEAD_DOUBLE_SUPPORT of that in double support; docs/model.md
+        # section 6), and hip_drop +- the slack below it.
         assert np.linalg.norm(hip - centre, axis=1) == pytest.approx(geometry.hip_half_width)
         assert np.abs(centre[:, 1] - values[:, COM_Y]).max() < 1e-12
-        ahead = values[:, COM_X] + LEAD_TIME * values[:, COM_VX]
-        assert np.abs(centre[:, 0] - ahead).max() < 0.03
+        lead, target = centre[:, 0] - values[:, COM_X], LEAD_TIME * values[:, COM_VX]
+        assert np.maximum(LEAD_DOUBLE_SUPPORT * target - lead, lead - target).max() < 0.03
         drop = values[:, COM_Z] - centre[:, 2]
         assert np.abs(drop - geometry.hip_drop).max() <= PELVIS_SLACK_RATIO * subject.body_height
         thigh = np.linalg.norm(points[f'{side}_knee'] - points[f'{side}_hip'], axis=1)
