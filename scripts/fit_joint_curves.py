@@ -40,8 +40,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..'
 from saddle_planner.analysis.human_likeness import (  # noqa: E402
     measure_gait, nearest_band_share)
 from saddle_planner.model import legs, step, SubjectParameters  # noqa: E402
-from saddle_planner.model.legs import (  # noqa: E402
-    JOINT_ANGLES, PELVIS_ANGLES, PELVIS_JOINTS, sample_joints)
+from saddle_planner.model.legs import JOINT_ANGLES, PELVIS_LIST, sample_joints  # noqa: E402
 from saddle_planner.model.stride import steady_steps  # noqa: E402
 from saddle_planner.norms import load_norms  # noqa: E402
 
@@ -50,7 +49,7 @@ SPACE = {
     'HEEL_OFF': (step, 0.0, 0.4), 'PUSH_OFF_RATE': (step, 1.0, 2.5),
     'MID_SWING_PITCH': (step, 0.28, 0.49), 'MID_SWING_PITCH_RATE': (step, 1.5, 2.4),
     'FOOT_FLAT': (step, 0.08, 0.16), 'LANDING_TOE_UP': (step, 0.0, 1.0),
-    'LANDING_TOE_UP_POWER': (step, 1.5, 6.0),
+    'LANDING_TOE_UP_POWER': (step, 2.0, 6.0),    # below 2 its acceleration is unbounded at 0
     'LEAD_TIME': (legs, 0.0, 0.06), 'LEAD_DOUBLE_SUPPORT': (legs, 0.0, 1.0),
     'LEAD_WEIGHT': (legs, 0.01, 10.0, 'log'), 'SWING_WEIGHT': (legs, 0.005, 0.5, 'log'),
     'LANDING_SPAN': (legs, 20.0, 40.0), 'LIST_WEIGHT': (legs, 0.2, 3.0, 'log'),
@@ -65,14 +64,16 @@ def feature_misses(measured):
     """Degrees by which each joint feature leaves the range the tests assert (summed)."""
     x, knee = measured.curves['knee_curve']
     _, hip = measured.curves['hip_curve']
+    _, ankle = measured.curves['ankle_curve']
     stance = measured.scalars['stance_pct']
     loading = knee[x <= 25.0].max()
     extension = -10.5 if measured.speed >= 1.3 else -5.2
+    dorsiflexion, push = ankle[x <= stance].max(), measured.scalars['ankle_push_off_peak']
     return sum(max(0.0, miss) for miss in (
         knee[0] - 5.5, 10.5 - loading, loading - 19.5,
         knee[(x >= 25.0) & (x <= 50.0)].min() - 10.5, 56.0 - knee[x >= stance].max(),
         hip[(x >= 30.0) & (x <= 70.0)].min() - extension, 18.5 - hip.max(), hip.max() - 31.5,
-        -21.0 - measured.scalars['ankle_push_off_peak']))
+        8.5 - dorsiflexion, dorsiflexion - 14.5, push + 4.5, -21.0 - push))
 
 
 def _walked(subject, speed, rate=500.0):
@@ -85,8 +86,7 @@ def _walked(subject, speed, rate=500.0):
 
 def list_peak(values):
     """Return the largest pelvic list (deg) over the walked rows."""
-    column = JOINT_ANGLES.start + PELVIS_ANGLES.start + PELVIS_JOINTS.index('pelvis_list')
-    return float(np.degrees(np.abs(values[:, column]).max()))
+    return float(np.degrees(np.abs(values[:, JOINT_ANGLES.start + PELVIS_LIST]).max()))
 
 
 def score(norms, subject, constants):

@@ -10,7 +10,9 @@ forward speed falls below 0.8 m/s; toe-off: the 2nd metatarsal head's forward sp
 0.8 m/s), foot pitch from the heel (FCC) to 2nd metatarsal (FM2) line minus its flat-foot value,
 heel and toe heights above their flat-foot heights (heel heights and step length as fractions
 of body height), the pelvis centroid (IAS, IPS) standing in for
-the CoM, and its forward speed's peak-to-peak over each stride for the pelvis's. Markers are
+the CoM, and its forward speed's peak-to-peak over each stride for the pelvis's; the pelvic list
+(the stride's side up +, about its mean) from the line between the two sides' IAS-IPS
+midpoints. Markers are
 low-pass filtered (2nd order Butterworth, 6 Hz, both directions; pelvis 5 Hz).
 Trials are grouped as comfortable (condition C4) and fast (C5). This script is for maintainers:
 the package reads only its output.
@@ -51,6 +53,10 @@ def strides(path):
     speed = abs(pelvis[-1, 0] - pelvis[0, 0]) / (t[-1] - t[0])
     com_z = pelvis[:, 1]
     pelvis_vx = np.gradient(pelvis[:, 0] * forward, t)
+    # Pelvic list (left side up +): the line between each side's IAS-IPS midpoint, frontal plane.
+    across = (low_pass((m['L_IAS'] + m['L_IPS']) / 2.0, rate, 5.0)
+              - low_pass((m['R_IAS'] + m['R_IPS']) / 2.0, rate, 5.0))
+    pelvis_list = np.degrees(np.arctan2(across[:, 1], np.hypot(across[:, 0], across[:, 2])))
     com_az = np.gradient(np.gradient(com_z, t), t)
     inner = slice(15, -15)                       # filter edges left out
     out = []
@@ -106,6 +112,9 @@ def strides(path):
                 path_curve=np.interp(SWING, path_x, cor_z[swing]) / height,
                 com_acc_curve=np.interp(CYCLE, cycle, com_az[a:b + 1]),
                 pelvis_vx_ptp=float(np.ptp(pelvis_vx[a:b + 1])),
+                # This leg's side up +, about its stride's mean.
+                list_curve=np.interp(CYCLE, cycle, (1.0 if side == 'L' else -1.0)
+                                     * (pelvis_list[a:b + 1] - pelvis_list[a:b + 1].mean())),
                 **{key: np.interp(CYCLE, cycle, curve[a:b + 1])
                    for key, curve in joint_curves.items()})
             pct = np.linspace(0.0, 100.0, len(CYCLE))
@@ -170,7 +179,7 @@ def main(argv):
                   f'high: {number(high)}}}')
         print('    curves:')
         for key in ('pitch_curve', 'heel_curve', 'toe_curve', 'path_curve', 'com_acc_curve',
-                    'hip_curve', 'knee_curve', 'ankle_curve'):
+                    'hip_curve', 'knee_curve', 'ankle_curve', 'list_curve'):
             rows = np.array([r[key] for r in chosen])
             mean = rows.mean(axis=0)
             spread = 2.0 * rows.std(axis=0, ddof=1)

@@ -15,7 +15,7 @@ import numpy as np
 from ..model.feasibility import gait_feasibility
 from ..model.gait import GaitOptions
 from ..model.legs import (ANKLE_DORSIFLEXION, HIP_FLEXION, JOINT_ANGLES, KNEE_FLEXION,
-                          PELVIS_CENTRE, sample_joints)
+                          PELVIS_CENTRE, PELVIS_LIST, sample_joints)
 from ..model.legs import JOINTS
 from ..model.planner import PlannerOptions, walked_steps
 from ..model.step import (COM_VZ, COM_Y, COM_Z, foot_contacts, LEFT, LEFT_PITCH, LEFT_X, LEFT_Z,
@@ -124,6 +124,10 @@ def measure_gait(subject, speed, options=GaitOptions(), side=LEFT) -> MeasuredGa
     for key, joint in (('hip_curve', HIP_FLEXION), ('knee_curve', KNEE_FLEXION),
                        ('ankle_curve', ANKLE_DORSIFLEXION)):
         curves[key] = (cycle_x, np.interp(cycle_x, cycle_pct, angles[:, joint]))
+    # The pelvic list, this leg's side up + about its mean, as the gait lab's (norms).
+    pelvis_list = side * np.degrees(values[cycle, JOINT_ANGLES.start + PELVIS_LIST])
+    curves['list_curve'] = (cycle_x, np.interp(cycle_x, cycle_pct,
+                                               pelvis_list - pelvis_list.mean()))
     scalars.update(joint_features(cycle_pct, angles, scalars['stance_pct']))
     return MeasuredGait(speed, scalars, curves)
 

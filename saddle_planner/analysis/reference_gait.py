@@ -3,8 +3,8 @@ Write model/reference_gait.py, the reference gait the legs follow, from the bund
 
 `python -m saddle_planner.analysis.reference_gait > saddle_planner/model/reference_gait.py`
 regenerates it from saddle_planner/norms/gait_lab.yaml: each group's speed, stance and double
-support and its mean knee curve, made periodic (the first and last samples, both heel strike,
-averaged). A test checks that the module is this output.
+support and its mean knee and pelvic list curves, made periodic (the first and last samples,
+both heel strike, averaged). A test checks that the module is this output.
 """
 
 import sys
@@ -50,9 +50,12 @@ def module_text(path=GAIT_LAB):
              _tuple_of('REFERENCE_KNEE',
                        [_curve(g['curves']['knee_curve']['mean']) for g in chosen],
                        'Knee flexion (deg) of each group.'),
-             '#: Pelvis tilt (deg, anterior +) and list (the reference side up +) about their\n'
-             '#: means: flat until the norms have them.',
-             'REFERENCE_TILT = REFERENCE_LIST = ((0.0,) * 51,) * 2\n']
+             _tuple_of('REFERENCE_LIST',
+                       [_curve(g['curves']['list_curve']['mean']) for g in chosen],
+                       "Pelvic list (deg, the reference leg's side up +) about its mean, of each "
+                       'group.'),
+             '#: Pelvis tilt (deg, anterior +) about its mean: flat until the norms have it.',
+             'REFERENCE_TILT = ((0.0,) * 51,) * 2\n']
     return '\n'.join(lines)
 
 

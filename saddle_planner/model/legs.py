@@ -87,9 +87,9 @@ PELVIS_ROTATION_PEAK = 0.175
 #: before heel strike, the list's pull to its reference LIST_WEIGHT. Fitted with the lead below
 #: and the foot-pitch shape (step.py) to the bundled gait-lab joint curves at 0.7, 1.3 and
 #: 1.6 m/s (schreiber2019; scripts/fit_joint_curves.py).
-SWING_WEIGHT = 0.26
-LANDING_SPAN = 29.2
-LIST_WEIGHT = 0.3
+SWING_WEIGHT = 0.082
+LANDING_SPAN = 20.0
+LIST_WEIGHT = 0.654
 #: Least knee flexion (rad) the solve leaves a leg: it never asks for a locked knee; and the
 #: softness (m) of the smooth minimum that keeps a hip within that reach.
 KNEE_MIN_SOLVED = math.radians(3.0)
@@ -101,13 +101,13 @@ STANDING_KNEE = math.radians(5.0)
 #: How far (over body height) the solved hips may move against the CoM from hip_drop.
 PELVIS_SLACK_RATIO = 0.035
 #: The pull of the pelvis's lead over the CoM (along x) to its target, per m^2.
-LEAD_WEIGHT = 0.21
+LEAD_WEIGHT = 0.349
 #: The lead's target: where the CoM will be LEAD_TIME (s) later, in single support; in double
 #: support LEAD_DOUBLE_SUPPORT of that. The gait lab's hips pass over the stance ankle earlier
 #: in the cycle than the saddle model's CoM does (its thighs and shanks lean less forward in
 #: early stance); fitted as the weights above (scripts/fit_joint_curves.py).
-LEAD_TIME = 0.022
-LEAD_DOUBLE_SUPPORT = 0.92
+LEAD_TIME = 0.0368
+LEAD_DOUBLE_SUPPORT = 0.824
 
 
 def pelvis_rotation(values):

@@ -37,24 +37,24 @@ CHANNELS = ('com_x', 'com_y', 'com_z', 'com_vx', 'com_vy', 'com_vz',
 # the same trials' foot marker curves show (section 5: pitch where the feet pass 0.28-0.49 of
 # the toe-off pitch, its rate 290-480 deg/s).
 #: Share of the support window (step start to toe-off) before the heel leaves the ground.
-HEEL_OFF = 0.1
+HEEL_OFF = 0.056
 #: Pitch rate at toe-off, in toe-off pitches per support window.
-PUSH_OFF_RATE = 2.03
+PUSH_OFF_RATE = 1.883
 #: Pitch when the feet pass (mid-swing), as a share of the toe-off pitch.
-MID_SWING_PITCH = 0.35
+MID_SWING_PITCH = 0.381
 #: Pitch rate when the feet pass, in (toe-off + heel-strike pitch) per swing time (downward).
-MID_SWING_PITCH_RATE = 1.9
+MID_SWING_PITCH_RATE = 1.5
 #: Share of a stride from heel strike to foot flat, at least (the bundled gait-lab pitch
 #: curves are within 2 deg of flat at 12 %, comfortable and fast alike; 0.118 fitted).
-FOOT_FLAT = 0.118
+FOOT_FLAT = 0.08
 #: The landing foot turns toe-up sooner than the Hermite piece alone would (toe_up_pull): the
 #: bundled gait-lab pitch curves are 6-23 deg toe-up at 88-92 % of the cycle, where that piece
 #: gives 5-14 (1.3 and 1.6 m/s). People even pass the heel-strike pitch (by 14 % comfortable,
 #: 29 % fast, at 94-96 %) and rotate back; the planner does not, because its heel-strike pitch
 #: is also the most toe-up one (subject.heel_strike_angle_*, and `gait fit` reads it so).
 #: Fitted, like the constants above, to the gait-lab joint curves (scripts/fit_joint_curves.py).
-LANDING_TOE_UP = 0.73
-LANDING_TOE_UP_POWER = 2.1
+LANDING_TOE_UP = 1.0
+LANDING_TOE_UP_POWER = 2.0
 #: The lifting foot's lead over the saddle line, as a share of the first swing half's travel:
 #: a bump 16 s^2 (1 - s)^2 (value and rate 0 at lift-off and where the feet pass), so the
 #: foot moves off sooner, as people's does. At 10-40 % of swing the saddle line alone leaves

@@ -279,3 +279,7 @@ curves:
     label: ankle dorsiflexion over the gait cycle
     x: '% of gait cycle from heel strike'
     unit: deg
+  list_curve:
+    label: pelvic list over the gait cycle (this leg's side up +, about its mean)
+    x: '% of gait cycle from heel strike'
+    unit: deg

@@ -70,10 +70,8 @@ def test_stance_law_out_of_range_is_refused_and_no_double_support_is_infeasible(
 
 #: Model quantities the default subject misses, and why (docs/model.md, sections 5 and 6): the
 #: CoM is the paper's pendulum, which under human step lengths rises and falls more than
-#: people's (the pelvis, not the CoM, follows the legs); and the pelvis surges fore-aft more
-#: than people's, because its lead over the constant-speed CoM changes within each step.
-KNOWN_MISSES = {'com_z_ptp': 'rigid pendulum', 'com_acc_shape': 'rigid pendulum',
-                'pelvis_vx_ptp': 'solved lead'}
+#: people's (the pelvis, not the CoM, follows the legs).
+KNOWN_MISSES = {'com_z_ptp': 'rigid pendulum', 'com_acc_shape': 'rigid pendulum'}
 
 
 @pytest.mark.parametrize('quantity', [q for q in MODEL_QUANTITIES if q not in KNOWN_MISSES])
@@ -184,23 +182,29 @@ def test_the_ankle_has_every_human_feature(subject, speed):
     x, ankle = gait.curves['ankle_curve']
     stance = gait.scalars['stance_pct']
     # Dorsiflexion in stance peaks below about 15 deg (people; the planner asked 19-20 deg while
-    # its heel stayed flat until 44 % of the cycle), then the ankle plantarflexes about toe-off.
+    # its heel stayed flat until 44 % of the cycle), then the ankle plantarflexes about toe-off:
+    # at least 4 deg where the gait lab has walkers (band -22 to -1 at 1.24 and 1.71 m/s); at
+    # 0.7 m/s, slower than any of them, inside the nearest group's band (-3.4 deg there).
     assert 8.0 <= ankle[x <= stance].max() <= 15.0
-    assert gait.scalars['ankle_push_off_peak'] <= -4.0
-
-
-#: Curves still outside the gait-lab band over more than 20 % of the cycle (docs/model.md,
-#: section 6): the hip at 1.6 m/s, whose thigh leans further forward than people's in early
-#: stance (6-30 % of the cycle).
-CURVE_SHORTFALLS = [('hip_curve', 1.6)]
+    assert gait.scalars['ankle_push_off_peak'] <= (-4.0 if speed >= 1.3 else -1.0)
 
 
 @pytest.mark.parametrize('key, speed', [(k, v) for k in ('knee_curve', 'hip_curve', 'ankle_curve')
                                         for v in JOINT_SPEEDS])
 def test_each_joint_curve_lies_in_the_gait_lab_band(subject, key, speed):
     # Issue 18: over at least 80 % of the cycle, against the band of the nearest gait-lab group.
-    share = nearest_band_share(NORMS, measure_gait(subject, speed), key)
-    if (key, speed) in CURVE_SHORTFALLS:
-        assert share < 80.0, 'a shortfall is fixed: move it out of CURVE_SHORTFALLS and the docs'
-    else:
-        assert share >= 80.0
+    assert nearest_band_share(NORMS, measure_gait(subject, speed), key) >= 80.0
+
+
+#: Share of the cycle the solved list must keep inside the gait-lab band (69-77 % measured).
+LIST_SHARE = 65.0
+
+
+@pytest.mark.parametrize('speed', JOINT_SPEEDS)
+def test_the_pelvic_list_follows_peoples(subject, speed):
+    # The list reference is the gait lab's curve (swing side down about 4 deg in loading
+    # response); solved, the list stays within +-6 deg (people +-4-5) and mostly in its band.
+    gait = measure_gait(subject, speed)
+    _, pelvis_list = gait.curves['list_curve']
+    assert np.abs(pelvis_list).max() <= 6.5
+    assert nearest_band_share(NORMS, gait, 'list_curve') >= LIST_SHARE
