@@ -84,9 +84,10 @@ PELVIS_ROTATION_RATE = math.radians(5.5) / 1.3
 PELVIS_ROTATION_PEAK = 0.175
 #: The pelvis solve's weights (docs/model.md, section 6): a loaded leg counts 1, a swinging
 #: leg SWING_WEIGHT (_solve_weight), rising back to 1 over the last LANDING_SPAN % of the cycle
-#: before heel strike, the list's pull to its reference LIST_WEIGHT. Fitted with the lead below
-#: and the foot-pitch shape (step.py) to the bundled gait-lab joint curves at 0.7, 1.3 and
-#: 1.6 m/s (schreiber2019; scripts/fit_joint_curves.py).
+#: before heel strike, the list's pull to its reference (the gait lab's list curve) LIST_WEIGHT.
+#: Fitted with the lead below and the foot-pitch shape (step.py) to the bundled gait-lab joint
+#: curves at 0.7, 1.3 and 1.6 m/s, with the list and the pelvis's surge scored too
+#: (schreiber2019; scripts/fit_joint_curves.py).
 SWING_WEIGHT = 0.082
 LANDING_SPAN = 20.0
 LIST_WEIGHT = 0.654
@@ -429,7 +430,7 @@ STANDING_EVENTS = (0.5, 0.75, 0.0)
 #: The swinging leg's weight in the pelvis solve of a step on demand, lighter than walking's
 #: SWING_WEIGHT: from rest the CoM shifts quasi-statically over the support foot, and a heavier
 #: swinging leg pulls the pelvis down on its side (list -11.2 deg at the default step with
-#: 0.26, -6.4 with 0.02; docs/model.md 8.4).
+#: walking's former 0.26, -6.4 with 0.02; docs/model.md 8.4).
 REST_SWING_WEIGHT = 0.02
 
 

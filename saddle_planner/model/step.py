@@ -45,7 +45,8 @@ MID_SWING_PITCH = 0.381
 #: Pitch rate when the feet pass, in (toe-off + heel-strike pitch) per swing time (downward).
 MID_SWING_PITCH_RATE = 1.5
 #: Share of a stride from heel strike to foot flat, at least (the bundled gait-lab pitch
-#: curves are within 2 deg of flat at 12 %, comfortable and fast alike; 0.118 fitted).
+#: curves are within 2 deg of flat at 12 %, comfortable and fast alike; 0.08 fitted, the
+#: search's lower bound: the landing foot's roll ends when the other foot lifts, if later).
 FOOT_FLAT = 0.08
 #: The landing foot turns toe-up sooner than the Hermite piece alone would (toe_up_pull): the
 #: bundled gait-lab pitch curves are 6-23 deg toe-up at 88-92 % of the cycle, where that piece
