@@ -222,7 +222,7 @@ def plot_comparison(subject, speeds, options, norms, out_dir):
              'toe_curve': 'compare_toe_clearance.png', 'path_curve': 'compare_foot_path.png',
              'com_acc_curve': 'compare_com_vertical_acceleration.png',
              'hip_curve': 'compare_hip.png', 'knee_curve': 'compare_knee.png',
-             'ankle_curve': 'compare_ankle.png'}
+             'ankle_curve': 'compare_ankle.png', 'list_curve': 'compare_pelvic_list.png'}
     written = []
     for key, curve in norms.curves.items():
         figure, axes = plt.subplots(figsize=(7.5, 4.5))

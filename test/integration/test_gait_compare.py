@@ -35,7 +35,7 @@ def test_gait_compare_table_and_plots(tmp_path):
     assert [p.name for p in pngs] == sorted(
         ['compare_foot_pitch.png', 'compare_heel_height.png', 'compare_toe_clearance.png',
          'compare_foot_path.png', 'compare_com_vertical_acceleration.png', 'compare_hip.png',
-         'compare_knee.png', 'compare_ankle.png'])
+         'compare_knee.png', 'compare_ankle.png', 'compare_pelvic_list.png'])
     assert all(p.stat().st_size > 20000 for p in pngs)
 
 
